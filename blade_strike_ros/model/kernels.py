@@ -52,7 +52,8 @@ P_ALPHA0, P_CNA, P_ALPHA1, P_S1, P_S2, P_CN1, P_CD0, P_CM0 = 26, 27, 28, 29, 30,
 P_K0, P_K1, P_K2, P_ETA, P_TP, P_TF, P_TV, P_TVL = 34, 35, 36, 37, 38, 39, 40, 41
 P_A1, P_A2, P_B1, P_B2, P_XCP, P_TWO_OVER_C, P_INV_SOUND = 42, 43, 44, 45, 46, 47, 48
 P_STRIKE, P_TOL, P_DROOP_SPEED = 49, 50, 51
-N_PARAMS = 52
+P_SWAP, P_DT, P_IMPACT_RATE = 52, 53, 54
+N_PARAMS = 55
 
 #: Leishman-Beddoes state fields, in the order of ``LeishmanBeddoesState`` (without ``started``).
 LB_FIELDS = 10
@@ -342,11 +343,11 @@ def _acceleration(e, ed, basis, omega, contact, damper_on, p, m_inv, k0_all, k2_
 
 
 def work_array(n_blades: int, n_modes: int) -> np.ndarray:
-    """Scratch space of :func:`rk4_advance`: (12, max(B, 3), k)."""
+    """Scratch space of :func:`_rk4_step`: (12, max(B, 3), k)."""
     return np.zeros((12, max(n_blades, 3), n_modes))
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _hinge_angle(eta, basis, hinge_all, hinge_off, out):
     for b in range(eta.shape[0]):
         acc = 0.0
@@ -355,7 +356,7 @@ def _hinge_angle(eta, basis, hinge_all, hinge_off, out):
         out[b] = acc + hinge_off[basis[b]]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, out):
     """StopMechanism.event_gap."""
     for b in range(hinge.size):
@@ -369,145 +370,343 @@ def _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, out):
             out[b] = hinge[b] - flap + tol
 
 
-#: return codes of :func:`rk4_advance`
-DONE, SAMPLE_DUE, EVENT, LIMIT, TRIAL = 0, 1, 2, 3, 4
+@njit(cache=True, nogil=True)
+def _next_contact(hinge, contact, droop_ext, flap_ext, droop, flap, tol, out):
+    """StopMechanism.next_contact; returns whether any blade's contact changes."""
+    changed = False
+    for b in range(hinge.size):
+        c = contact[b]
+        new = c
+        if c == 1:
+            if hinge[b] > droop + tol:
+                new = 0
+        elif c == 2:
+            if hinge[b] < flap - tol:
+                new = 0
+        else:
+            if droop_ext[b] and hinge[b] <= droop:
+                new = 1
+            if flap_ext[b] and hinge[b] >= flap:
+                new = 2
+        out[b] = new
+        changed = changed or new != c
+    return changed
 
 
-@njit(cache=True)
-def rk4_advance(t_end, t_start, duration, omega_start, omega_end, dt_nominal, sample_time, rolls, rates,
-                scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, wind, p,
-                phase, st_r, st_x, st_dr, st_twist, sw_all, ss_all, sp_all, ss0_all, sp0_all, table,
-                m_inv, k0_all, k2_all, f0_all, f2_all, hinge_all, hinge_off, hh_all, tip_all, tip_off,
-                lb, started, lb_out, work, trial, new_eta, new_dot):
-    """Plain steps of ``_advance_interval`` / ``_step_with_events`` while nothing needs Python.
+@njit(cache=True, nogil=True)
+def _rk4_step(dt, om0, om1, psi0, rolls3, rates3, eta, eta_dot, basis, contact, damper_on, wind, p, geo,
+              struct, lb, started, lb_out, work, scratch, new_eta, new_dot):
+    """One classical RK4 step of all blades (``BladeStrikeSimulator._trial_step``, modal branch).
 
-    Advances the state in place (``scal`` = time, Omega, azimuth, max downward tip deflection
-    and its time, min clearance and its time; ``eta``, ``eta_dot``, stop extension, ``lb``)
-    one step after another, exactly as the simulator does for a step with no contact event
-    (commit, stop extension rules, tracking). Stops *before* committing a step in which a
-    blade's contact gap changes sign (``EVENT``: Python redoes that step with the event
-    handling), after a step that reaches ``sample_time`` (``SAMPLE_DUE``), at the end of the
-    interval (``DONE``) or when ``rolls`` (the roll at 0, 1/2, 1 of each step) run out
-    (``LIMIT``). Returns ``(code, steps committed)``.
-
-    With ``trial`` it only makes one RK4 step of ``dt_nominal`` from Omega ``omega_start`` to
-    ``omega_end`` and azimuth ``scal[2]`` into ``new_eta``, ``new_dot``, ``lb_out`` (the
-    simulator's ``_trial_step``); one entry point keeps the JIT compile to one kernel.
+    ``rolls3``, ``rates3``: roll angle and rate at 0, 1/2 and 1 of the step. Writes the new
+    state to ``new_eta``, ``new_dot`` and the Leishman-Beddoes state after the step to ``lb_out``.
     """
     n_blades, n_modes = eta.shape
-    droop, flap, tol = p[P_DROOP], p[P_FLAP], p[P_TOL]
-    damper_on = np.empty(n_blades)
-    hinge = np.empty(n_blades)
-    gap0 = np.empty(n_blades)
-    gap1 = np.empty(n_blades)
-    time, omega, azimuth = scal[0], scal[1], scal[2]
-    steps = 0
-    code = DONE
+    phase, st_r, st_x, st_dr, st_twist, sw_all, ss_all, sp_all, ss0_all, sp0_all, table = geo
+    m_inv, k0_all, k2_all, f0_all, f2_all = struct[0], struct[1], struct[2], struct[3], struct[4]
+    hinge_all, hinge_off, hh_all = struct[5], struct[6], struct[7]
     kx = work[0:4, :n_blades]
     kv = work[4:8, :n_blades]
     e = work[8, :n_blades]
     ed = work[9, :n_blades]
     gen = work[10, :n_blades]
     rhs = work[11, 2]
-    scratch = np.empty((4, max(st_r.size, n_modes)))  # station / mode scratch of _air_loads
-    fracs = (0.0, 0.5, 0.5, 1.0)
-    while trial or time < t_end - 1e-12:
-        if trial:  # one step as given, nothing else (one RK4 code path keeps the compile short)
-            dt, om0, om1 = dt_nominal, omega_start, omega_end
-        else:
-            if steps >= rolls.shape[0]:
-                code = LIMIT
-                break
+    e[:, :] = eta
+    ed[:, :] = eta_dot
+    for stage in range(4):
+        frac = 0.0 if stage == 0 else (1.0 if stage == 3 else 0.5)
+        if stage > 0:
+            h = dt if stage == 3 else 0.5 * dt
+            for b in range(n_blades):
+                for k in range(n_modes):
+                    e[b, k] = eta[b, k] + h * kx[stage - 1, b, k]
+                    ed[b, k] = eta_dot[b, k] + h * kv[stage - 1, b, k]
+        om = om0 + frac * (om1 - om0)
+        psi = psi0 + dt * frac * (om0 + 0.5 * frac * (om1 - om0))
+        roll_i = 0 if stage == 0 else (1 if stage < 3 else 2)
+        _air_loads(e, ed, basis, om, psi, rolls3[roll_i], rates3[roll_i], wind, p, phase, st_r, st_x,
+                   st_dr, st_twist, sw_all, ss_all, sp_all, ss0_all, sp0_all, table, lb, started,
+                   frac * dt, lb_out, gen, scratch)
+        for b in range(n_blades):
+            for k in range(n_modes):
+                kx[stage, b, k] = ed[b, k]
+        _acceleration(e, ed, basis, om, contact, damper_on, p, m_inv, k0_all, k2_all, f0_all, f2_all,
+                      hinge_all, hinge_off, hh_all, gen, rhs, kv[stage])
+    c6 = dt / 6.0
+    for b in range(n_blades):
+        for k in range(n_modes):
+            new_eta[b, k] = eta[b, k] + c6 * (kx[0, b, k] + 2 * kx[1, b, k] + 2 * kx[2, b, k] + kx[3, b, k])
+            new_dot[b, k] = eta_dot[b, k] + c6 * (kv[0, b, k] + 2 * kv[1, b, k] + 2 * kv[2, b, k] + kv[3, b, k])
+
+
+# ---------------------------------------------------------------------------- whole runs
+#: indices into the run state vector ``scal`` of :func:`simulate`
+S_TIME, S_OMEGA, S_AZIMUTH, S_MAX_DOWN, S_T_MAX_DOWN, S_MIN_CLEAR, S_T_MIN_CLEAR = 0, 1, 2, 3, 4, 5, 6
+S_IMPACTS, S_SWITCHES, S_ENERGY, S_STARTED, S_NEXT_RECORD, S_RECORDS = 7, 8, 9, 10, 11, 12
+S_INTERVAL, S_IN_INTERVAL, S_T_START, S_OMEGA_START = 13, 14, 15, 16
+N_SCAL = 17
+#: return codes of :func:`simulate`
+DONE, RECORDS_FULL = 0, 1
+#: roll kinds of :func:`simulate` (``roll_spec[0]``)
+ROLL_CONSTANT, ROLL_SINUSOID = 0.0, 1.0
+
+
+@njit(cache=True, nogil=True)
+def _roll_at(roll_spec, t, out_i, rolls3, rates3):
+    """Roll angle and rate at ``t`` into slot ``out_i`` (ShipRoll.angle_and_rate, or constant)."""
+    if roll_spec[0] == ROLL_SINUSOID:
+        amp, w, phase0 = roll_spec[1], roll_spec[2], roll_spec[3]
+        ph = w * t + phase0
+        rolls3[out_i] = amp * math.sin(ph)
+        rates3[out_i] = amp * w * math.cos(ph)
+    else:
+        rolls3[out_i] = roll_spec[4]
+        rates3[out_i] = roll_spec[5]
+
+
+@njit(cache=True, nogil=True)
+def _apply_contact(new_contact, scal, eta, eta_dot, basis, contact, p, struct, swap, tmp):
+    """BladeStrikeSimulator._apply_contact: impacts, and the M-orthogonal swap (eq. 16)."""
+    hinge_all = struct[5]
+    mass, proj, proj_c = struct[8], struct[9], struct[10]
+    n_modes = eta.shape[1]
+    for b in range(eta.shape[0]):
+        if new_contact[b] == contact[b]:
+            continue
+        if new_contact[b] == 1 and contact[b] == 0:
+            rate = 0.0
+            for k in range(n_modes):
+                rate += hinge_all[basis[b], k] * eta_dot[b, k]
+            if rate < -p[P_IMPACT_RATE]:
+                scal[S_IMPACTS] += 1.0
+        contact[b] = new_contact[b]
+        if not swap:
+            continue
+        old, target = basis[b], new_contact[b]  # basis index = contact code
+        kinetic_before = 0.0
+        for i in range(n_modes):
+            acc = 0.0
+            for j in range(n_modes):
+                acc += mass[old, i, j] * eta_dot[b, j]
+            kinetic_before += eta_dot[b, i] * acc
+        kinetic_before *= 0.5
+        kinetic_after = 0.0
+        for i in range(n_modes):
+            acc_e = proj_c[target, old, i]
+            acc_v = 0.0
+            for j in range(n_modes):
+                acc_e += proj[target, old, i, j] * eta[b, j]
+                acc_v += proj[target, old, i, j] * eta_dot[b, j]
+            tmp[0, i] = acc_e
+            tmp[1, i] = acc_v
+            kinetic_after += acc_v * acc_v
+        kinetic_after *= 0.5
+        scal[S_ENERGY] += max(kinetic_before - kinetic_after, 0.0)
+        for i in range(n_modes):
+            eta[b, i] = tmp[0, i]
+            eta_dot[b, i] = tmp[1, i]
+        basis[b] = target
+        scal[S_SWITCHES] += 1.0
+
+
+@njit(cache=True, nogil=True)
+def _switch_bases(new_contact, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, p, struct, swap,
+                  hinge, tmp):
+    """BladeStrikeSimulator._switch_bases: apply, then apply what the projection implies (<= 3x)."""
+    for _ in range(3):
+        _apply_contact(new_contact, scal, eta, eta_dot, basis, contact, p, struct, swap, tmp)
+        _hinge_angle(eta, basis, struct[5], struct[6], hinge)
+        if not _next_contact(hinge, contact, droop_ext, flap_ext, p[P_DROOP], p[P_FLAP], p[P_TOL], new_contact):
+            return
+
+
+@njit(cache=True, nogil=True)
+def _commit(scal, dt, omega1, eta, eta_dot, new_eta, new_dot, lb, lb_out, lb_on):
+    """BladeStrikeSimulator._commit."""
+    scal[S_AZIMUTH] += 0.5 * dt * (scal[S_OMEGA] + omega1)
+    scal[S_OMEGA] = omega1
+    scal[S_TIME] += dt
+    eta[:, :] = new_eta
+    eta_dot[:, :] = new_dot
+    if lb_on:
+        lb[:, :, :] = lb_out
+        scal[S_STARTED] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def _step_with_events(dt, om0, om1, roll_spec, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, wind,
+                      p, geo, struct, tip, lb, lb_out, work, scratch, ws):
+    """BladeStrikeSimulator._step_with_events: one step, contact and lift-off located inside it.
+
+    Settles contacts, takes the RK4 step; where a blade's gap changes sign, steps to the secant
+    estimate of the event, swaps its mode set and takes the rest (at most 8 sub-steps); then the
+    stop extension rules and the tip / clearance tracking.
+    """
+    n_blades, n_modes = eta.shape
+    droop, flap, tol = p[P_DROOP], p[P_FLAP], p[P_TOL]
+    hinge_all, hinge_off = struct[5], struct[6]
+    swap = p[P_SWAP] != 0.0
+    lb_on = p[P_AERO_MODEL] == 2.0 and p[P_AERO_ON] != 0.0
+    hinge, gap0, gap1, damper_on = ws[0, :n_blades], ws[1, :n_blades], ws[2, :n_blades], ws[3, :n_blades]
+    rolls3, rates3 = ws[5, :3], ws[6, :3]
+    new_eta = ws[7:7 + n_blades, :n_modes]
+    new_dot = ws[7 + n_blades:7 + 2 * n_blades, :n_modes]
+    tmp = ws[7 + 2 * n_blades:, :n_modes]
+    pending_i = np.empty(n_blades, dtype=np.int64)
+    # settle_contacts
+    _hinge_angle(eta, basis, hinge_all, hinge_off, hinge)
+    if _next_contact(hinge, contact, droop_ext, flap_ext, droop, flap, tol, pending_i):
+        _switch_bases(pending_i, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, p, struct, swap,
+                      hinge, tmp)
+    for b in range(n_blades):
+        damper_on[b] = 1.0 if droop_ext[b] else 0.0
+    remaining = dt
+    for _ in range(8):
+        t0 = scal[S_TIME]
+        _roll_at(roll_spec, t0 + 0.0 * remaining, 0, rolls3, rates3)
+        _roll_at(roll_spec, t0 + 0.5 * remaining, 1, rolls3, rates3)
+        _roll_at(roll_spec, t0 + 1.0 * remaining, 2, rolls3, rates3)
+        _hinge_angle(eta, basis, hinge_all, hinge_off, hinge)
+        _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, gap0)
+        started = scal[S_STARTED] != 0.0
+        _rk4_step(remaining, om0, om1, scal[S_AZIMUTH], rolls3, rates3, eta, eta_dot, basis, contact, damper_on,
+                  wind, p, geo, struct, lb, started, lb_out, work, scratch, new_eta, new_dot)
+        _hinge_angle(new_eta, basis, hinge_all, hinge_off, hinge)
+        _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, gap1)
+        crossing = False
+        first = np.inf
+        for b in range(n_blades):
+            if gap0[b] > 0.0 and gap1[b] <= 0.0:
+                crossing = True
+                first = min(first, gap0[b] / max(gap0[b] - gap1[b], 1e-300))
+        if not crossing or remaining < 1e-3 * dt:
+            _commit(scal, remaining, om1, eta, eta_dot, new_eta, new_dot, lb, lb_out, lb_on)
+            if crossing:
+                _hinge_angle(eta, basis, hinge_all, hinge_off, hinge)
+                _next_contact(hinge, contact, droop_ext, flap_ext, droop, flap, tol, pending_i)
+                _switch_bases(pending_i, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, p, struct,
+                              swap, hinge, tmp)
+            break
+        first = _clip(first, 0.0, 1.0)
+        sub = max(first * remaining * 1.0000001, 1e-4 * dt)
+        om_sub = om0 + (om1 - om0) * sub / remaining
+        _roll_at(roll_spec, t0 + 0.0 * sub, 0, rolls3, rates3)
+        _roll_at(roll_spec, t0 + 0.5 * sub, 1, rolls3, rates3)
+        _roll_at(roll_spec, t0 + 1.0 * sub, 2, rolls3, rates3)
+        _rk4_step(sub, om0, om_sub, scal[S_AZIMUTH], rolls3, rates3, eta, eta_dot, basis, contact, damper_on,
+                  wind, p, geo, struct, lb, started, lb_out, work, scratch, new_eta, new_dot)
+        _commit(scal, sub, om_sub, eta, eta_dot, new_eta, new_dot, lb, lb_out, lb_on)
+        _hinge_angle(eta, basis, hinge_all, hinge_off, hinge)
+        _next_contact(hinge, contact, droop_ext, flap_ext, droop, flap, tol, pending_i)
+        _switch_bases(pending_i, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, p, struct, swap,
+                      hinge, tmp)
+        remaining -= sub
+        om0 = om_sub
+        if remaining <= 1e-12:
+            break
+    # stop extension rules (StopMechanism.update_extension), with the hinge angle after the step
+    _hinge_angle(eta, basis, hinge_all, hinge_off, hinge)
+    if scal[S_OMEGA] >= p[P_DROOP_SPEED]:
+        for b in range(n_blades):
+            droop_ext[b] = droop_ext[b] and contact[b] == 1
+            flap_ext[b] = flap_ext[b] and contact[b] == 2
+    else:
+        for b in range(n_blades):
+            droop_ext[b] = droop_ext[b] or hinge[b] >= droop
+            flap_ext[b] = flap_ext[b] or hinge[b] <= flap
+    # tracking (simulator._track)
+    tip_all, tip_off = tip
+    worst = -np.inf
+    for b in range(n_blades):
+        acc = 0.0
+        for k in range(n_modes):
+            acc += tip_all[basis[b], k] * eta[b, k]
+        down = -(acc + tip_off[basis[b]])
+        if b == 0 or down > worst:
+            worst = down
+    if worst > scal[S_MAX_DOWN]:
+        scal[S_MAX_DOWN] = worst
+        scal[S_T_MAX_DOWN] = scal[S_TIME]
+    clearance = p[P_STRIKE] - worst
+    if clearance < scal[S_MIN_CLEAR]:
+        scal[S_MIN_CLEAR] = clearance
+        scal[S_T_MIN_CLEAR] = scal[S_TIME]
+
+
+@njit(cache=True, nogil=True)
+def _record(scal, eta, basis, contact, droop_ext, flap_ext, struct, tip, rec_f, rec_i):
+    """One history sample (simulator.run's ``sample``): t, Omega, psi, tip down, hinge; stop states."""
+    n = int(scal[S_RECORDS])
+    n_blades, n_modes = eta.shape
+    hinge_all, hinge_off = struct[5], struct[6]
+    tip_all, tip_off = tip
+    rec_f[n, 0] = scal[S_TIME]
+    rec_f[n, 1] = scal[S_OMEGA]
+    rec_f[n, 2] = scal[S_AZIMUTH]
+    for b in range(n_blades):
+        acc_t = 0.0
+        acc_h = 0.0
+        for k in range(n_modes):
+            acc_t += tip_all[basis[b], k] * eta[b, k]
+            acc_h += hinge_all[basis[b], k] * eta[b, k]
+        rec_f[n, 3 + b] = -(acc_t + tip_off[basis[b]])
+        rec_f[n, 3 + n_blades + b] = acc_h + hinge_off[basis[b]]
+        rec_i[n, b] = contact[b]
+        rec_i[n, n_blades + b] = 1 if droop_ext[b] else 0
+        rec_i[n, 2 * n_blades + b] = 1 if flap_ext[b] else 0
+    scal[S_RECORDS] = n + 1
+
+
+@njit(cache=True, nogil=True)
+def simulate(durations, omega_ends, azimuth_reset, roll_spec, record_interval, scal, eta, eta_dot, basis,
+             contact, droop_ext, flap_ext, lb, wind, p, geo, struct, tip, rec_f, rec_i):
+    """Integrate a sequence of intervals (``BladeStrikeSimulator._advance_interval`` each).
+
+    Interval ``i`` lasts ``durations[i]`` with Omega ramping linearly from its value at the
+    interval start to ``omega_ends[i]``; the azimuth is set to ``azimuth_reset`` at each interval
+    start unless it is NaN. Every step goes through :func:`_step_with_events`; after each, a
+    history sample is taken into ``rec_f``, ``rec_i`` when ``scal[S_NEXT_RECORD]`` is due (then
+    advanced by ``record_interval``). The state (``scal``, ``eta``, ``eta_dot``, ``basis``,
+    stops, ``lb``) advances in place. Returns ``RECORDS_FULL`` when the record buffers are full
+    (call again to resume: ``scal`` keeps the interval position), else ``DONE``.
+    """
+    n_blades, n_modes = eta.shape
+    n_st = geo[1].size
+    dt_nominal = p[P_DT]
+    work = np.zeros((12, max(n_blades, 3), n_modes))
+    scratch = np.empty((4, max(n_st, n_modes)))
+    ws = np.zeros((7 + 2 * n_blades + 2, max(n_blades, n_modes, 3)))
+    lb_out = np.empty_like(lb)
+    capacity = rec_f.shape[0]
+    i = int(scal[S_INTERVAL])
+    while i < durations.size:
+        duration = durations[i]
+        if scal[S_IN_INTERVAL] == 0.0:
+            scal[S_T_START] = scal[S_TIME]
+            scal[S_OMEGA_START] = scal[S_OMEGA]
+            scal[S_IN_INTERVAL] = 1.0
+            if not math.isnan(azimuth_reset):
+                scal[S_AZIMUTH] = azimuth_reset
+        t_start, omega_start, omega_end = scal[S_T_START], scal[S_OMEGA_START], omega_ends[i]
+        t_end = t_start + duration
+        while scal[S_TIME] < t_end - 1e-12:
+            if scal[S_RECORDS] >= capacity and scal[S_TIME] + 2.0 * dt_nominal >= scal[S_NEXT_RECORD]:
+                return RECORDS_FULL
+            time = scal[S_TIME]
             dt = min(dt_nominal, t_end - time)
             frac0 = (time - t_start) / duration
             frac1 = (time + dt - t_start) / duration
             om0 = omega_start + frac0 * (omega_end - omega_start)
             om1 = omega_start + frac1 * (omega_end - omega_start)
-            _hinge_angle(eta, basis, hinge_all, hinge_off, hinge)
-            _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, gap0)
-        for b in range(n_blades):
-            damper_on[b] = 1.0 if droop_ext[b] else 0.0
-        # one classical RK4 step (simulator._trial_step, modal branch) into new_eta, new_dot, lb_out;
-        # written out here rather than called, so the JIT optimises the air loads once less
-        roll_row = rolls[steps]
-        rate_row = rates[steps]
-        e[:, :] = eta
-        ed[:, :] = eta_dot
-        for stage in range(4):
-            frac = fracs[stage]
-            if stage > 0:
-                h = dt if stage == 3 else 0.5 * dt
-                for b in range(n_blades):
-                    for k in range(n_modes):
-                        e[b, k] = eta[b, k] + h * kx[stage - 1, b, k]
-                        ed[b, k] = eta_dot[b, k] + h * kv[stage - 1, b, k]
-            om = om0 + frac * (om1 - om0)
-            psi = azimuth + dt * frac * (om0 + 0.5 * frac * (om1 - om0))
-            roll_i = 0 if stage == 0 else (1 if stage < 3 else 2)
-            _air_loads(e, ed, basis, om, psi, roll_row[roll_i], rate_row[roll_i], wind, p, phase, st_r, st_x,
-                       st_dr, st_twist, sw_all, ss_all, sp_all, ss0_all, sp0_all, table, lb, started,
-                       frac * dt, lb_out, gen, scratch)
-            for b in range(n_blades):
-                for k in range(n_modes):
-                    kx[stage, b, k] = ed[b, k]
-            _acceleration(e, ed, basis, om, contact, damper_on, p, m_inv, k0_all, k2_all, f0_all, f2_all,
-                          hinge_all, hinge_off, hh_all, gen, rhs, kv[stage])
-        c6 = dt / 6.0
-        for b in range(n_blades):
-            for k in range(n_modes):
-                new_eta[b, k] = eta[b, k] + c6 * (kx[0, b, k] + 2 * kx[1, b, k] + 2 * kx[2, b, k] + kx[3, b, k])
-                new_dot[b, k] = eta_dot[b, k] + c6 * (kv[0, b, k] + 2 * kv[1, b, k] + 2 * kv[2, b, k] + kv[3, b, k])
-        if trial:
-            return TRIAL, 0
-        _hinge_angle(new_eta, basis, hinge_all, hinge_off, hinge)
-        _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, gap1)
-        crossing = False
-        for b in range(n_blades):
-            if gap0[b] > 0.0 and gap1[b] <= 0.0:
-                crossing = True
-        if crossing:
-            code = EVENT
-            break
-        # commit
-        azimuth += 0.5 * dt * (omega + om1)
-        omega = om1
-        time += dt
-        eta[:, :] = new_eta
-        eta_dot[:, :] = new_dot
-        if p[P_AERO_MODEL] == 2.0 and p[P_AERO_ON] != 0.0:
-            lb[:, :, :] = lb_out
-            started = True
-        steps += 1
-        # stop extension rules (StopMechanism.update_extension)
-        if omega >= p[P_DROOP_SPEED]:
-            for b in range(n_blades):
-                droop_ext[b] = droop_ext[b] and contact[b] == 1
-                flap_ext[b] = flap_ext[b] and contact[b] == 2
-        else:
-            for b in range(n_blades):
-                droop_ext[b] = droop_ext[b] or hinge[b] >= droop
-                flap_ext[b] = flap_ext[b] or hinge[b] <= flap
-        # tracking (simulator._track)
-        worst = -np.inf
-        for b in range(n_blades):
-            acc = 0.0
-            for k in range(n_modes):
-                acc += tip_all[basis[b], k] * eta[b, k]
-            down = -(acc + tip_off[basis[b]])
-            if b == 0 or down > worst:
-                worst = down
-        if worst > scal[3]:
-            scal[3] = worst
-            scal[4] = time
-        clearance = p[P_STRIKE] - worst
-        if clearance < scal[5]:
-            scal[5] = clearance
-            scal[6] = time
-        if time + 1e-12 >= sample_time:
-            code = SAMPLE_DUE
-            break
-    scal[0], scal[1], scal[2] = time, omega, azimuth
-    return code, steps
+            _step_with_events(dt, om0, om1, roll_spec, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext,
+                              wind, p, geo, struct, tip, lb, lb_out, work, scratch, ws)
+            if scal[S_TIME] + 1e-12 >= scal[S_NEXT_RECORD]:
+                _record(scal, eta, basis, contact, droop_ext, flap_ext, struct, tip, rec_f, rec_i)
+                scal[S_NEXT_RECORD] += record_interval
+        scal[S_IN_INTERVAL] = 0.0
+        i += 1
+        scal[S_INTERVAL] = i
+    return DONE
 
 
 class CompiledStepper:
@@ -548,6 +747,9 @@ class CompiledStepper:
         p[P_STRIKE] = rotor.strike.strike_tip_deflection_m
         p[P_TOL] = _simulator_module().LIFT_OFF_TOLERANCE_RAD
         p[P_DROOP_SPEED] = rotor.droop_stop_speed_rad_s
+        p[P_SWAP] = 1.0 if s.method == "modal-swapping" else 0.0
+        p[P_DT] = s.dt_s
+        p[P_IMPACT_RATE] = _simulator_module().IMPACT_HINGE_RATE_RAD_S
         self.p = p
         self.lb = s.aero_model == "leishman-beddoes"
         f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
@@ -555,12 +757,11 @@ class CompiledStepper:
                          f64(sim.station_twist), f64(sim._sw), f64(sim._ss), f64(sim._sp), f64(sim._ss0),
                          f64(sim._sp0), f64(core.table))
         self.structure = (f64(sim._m_inv), f64(sim._k0), f64(sim._k2), f64(sim._f0), f64(sim._f2),
-                          f64(sim._hinge), f64(sim._hinge_off), f64(sim._hh))
+                          f64(sim._hinge), f64(sim._hinge_off), f64(sim._hh), f64(sim._m),
+                          *(f64(a) for a in swap_projections(sim)))
         self.tip = (f64(sim._tip), f64(sim._tip_off))
-        self._constants = (self.p, *self.geometry, *self.structure, *self.tip)
         self._lb_dummy = np.zeros((LB_FIELDS, 1, 1))
         self._shape = (sim.n_blades, sim._k0.shape[1])
-        self.dt_nominal = float(s.dt_s)
         self._wind_cache = (None, np.zeros(5))  # (WindOverDeck, vector): one tuple, thread-safe swap
 
     def wind_vector(self, wind) -> np.ndarray:
@@ -589,126 +790,111 @@ class CompiledStepper:
         t0 = st.time_s
         # roll at 0, 1/2 and 1 of the step, in one call (roll_fn takes arrays, as ShipRoll does)
         roll, rate = roll_fn(np.array([t0 + 0.0 * dt, t0 + 0.5 * dt, t0 + 1.0 * dt]))
-        rolls = np.empty((1, 3))
-        rates = np.empty((1, 3))
-        rolls[0] = roll
-        rates[0] = rate
+        rolls3 = np.empty(3)
+        rates3 = np.empty(3)
+        rolls3[:] = roll
+        rates3[:] = rate
         lb_in, started, lb_out = self._lb_arrays(st.aero_state)
         eta = np.ascontiguousarray(st.eta, dtype=np.float64)
         eta_dot = np.ascontiguousarray(st.eta_dot, dtype=np.float64)
         new_eta = np.empty_like(eta)
         new_dot = np.empty_like(eta_dot)
-        scal = np.zeros(7)
-        scal[2] = psi0
-        stops = st.stops
-        rk4_advance(0.0, 0.0, 1.0, float(omega0), float(omega1), float(dt), 0.0, rolls, rates, scal, eta, eta_dot,
-                    np.asarray(st.basis, dtype=np.int64), np.asarray(stops.contact, dtype=np.int64),
-                    np.asarray(stops.droop_extended, dtype=np.bool_), np.asarray(stops.flap_extended, dtype=np.bool_),
-                    self.wind_vector(wind), *self._constants, lb_in, started, lb_out, work_array(*self._shape), True,
-                    new_eta, new_dot)
+        damper_on = np.asarray(st.stops.droop_extended, dtype=np.float64)
+        scratch = np.empty((4, max(sim.station_r.size, self._shape[1])))
+        _rk4_step(float(dt), float(omega0), float(omega1), float(psi0), rolls3, rates3, eta, eta_dot,
+                  np.asarray(st.basis, dtype=np.int64), np.asarray(st.stops.contact, dtype=np.int64), damper_on,
+                  self.wind_vector(wind), self.p, self.geometry, self.structure, lb_in, started, lb_out,
+                  work_array(*self._shape), scratch, new_eta, new_dot)
         return new_eta, new_dot, self._lb_state(st.aero_state, lb_out)
 
-    def _roll_table(self, t, t_end, roll_fn, max_steps):
-        """Roll angle and rate at 0, 1/2, 1 of the coming steps (times as the simulator steps).
+    @staticmethod
+    def roll_spec(roll) -> np.ndarray:
+        """``roll_spec`` of :func:`simulate` for a ShipRoll (sinusoid) or an (angle, rate) pair."""
+        spec = np.zeros(6)
+        if isinstance(roll, tuple):
+            spec[0], spec[4], spec[5] = ROLL_CONSTANT, float(roll[0]), float(roll[1])
+        else:
+            spec[0] = ROLL_SINUSOID
+            spec[1], spec[2], spec[3] = roll.amplitude_rad, 2.0 * math.pi / roll.period_s, roll.start_phase_rad
+        return spec
 
-        The step start times are the running sum ``t += dt`` of the simulator (a sequential
-        ``add.accumulate``); only the last step of the interval is shorter.
+    def advance_profile(self, sim, durations, omega_ends, wind, roll, azimuth_rad=None, recorder=None) -> None:
+        """``BladeStrikeSimulator._advance_profile``: every interval and step in :func:`simulate`.
+
+        ``roll`` is a ShipRoll or a constant (angle, rate) pair; ``recorder`` (a
+        :class:`~blade_strike_ros.model.simulator.HistoryRecorder` or ``None``) receives the
+        history samples the kernel takes.
         """
-        dt_nominal = self.dt_nominal
-        n = min(int((t_end - t) / dt_nominal) + 2, max_steps)
-        steps = np.full(n + 1, dt_nominal)
-        steps[0] = t
-        starts = np.add.accumulate(steps)[:n]
-        starts = starts[starts < t_end - 1e-12]
-        shape = (starts.size, 3)
-        if starts.size == 0:
-            return np.zeros(shape), np.zeros(shape)
-        dts = np.minimum(dt_nominal, t_end - starts)
-        times = np.empty(shape)
-        times[:, 0] = starts + 0.0 * dts
-        times[:, 1] = starts + 0.5 * dts
-        times[:, 2] = starts + 1.0 * dts
-        roll, rate = roll_fn(times)
-        rolls = np.empty(shape)
-        rates = np.empty(shape)
-        rolls[...] = roll
-        rates[...] = rate
-        return rolls, rates
-
-    def advance_interval(self, sim, duration, omega_end, wind, roll_fn, azimuth_rad=None, on_sample=None,
-                         max_batch=4096) -> bool:
-        """``BladeStrikeSimulator._advance_interval`` with the plain steps in :func:`rk4_advance`.
-
-        Steps with a contact event go through ``sim._step_with_events`` as before. Needs the
-        next sample time of ``on_sample`` (its ``next_record`` list, set by ``run``); returns
-        False (nothing done) when it is missing, so the caller steps one by one.
-        """
-        if on_sample is not None and not hasattr(on_sample, "next_record"):
-            return False
         st = sim.state
-        dt_nominal = self.dt_nominal
-        omega_start = st.omega_rad_s
-        t_start = st.time_s
-        t_end = t_start + duration
-        if azimuth_rad is not None:
-            st.azimuth_rad = float(azimuth_rad)
-        scal = np.empty(7)
+        n_blades, n_modes = self._shape
+        scal = np.zeros(N_SCAL)
+        scal[S_TIME:S_T_MIN_CLEAR + 1] = (st.time_s, st.omega_rad_s, st.azimuth_rad, st.max_downward_tip_deflection_m,
+                                         st.time_of_max_downward_s, st.min_clearance_m, st.time_of_min_clearance_s)
+        scal[S_IMPACTS], scal[S_SWITCHES] = st.droop_stop_impacts, st.mode_switches
+        scal[S_ENERGY] = st.energy_removed_by_switches_j
+        durations = np.ascontiguousarray(durations, dtype=np.float64)
+        omega_ends = np.ascontiguousarray(omega_ends, dtype=np.float64)
+        if recorder is not None and recorder.interval_s > 0:
+            interval = recorder.interval_s
+            scal[S_NEXT_RECORD] = recorder.next_record_s
+            capacity = int(min(float(np.sum(durations)) / interval + 3.0, 100_000.0))
+        else:
+            interval, capacity = math.inf, 0
+            scal[S_NEXT_RECORD] = math.inf
+        rec_f = np.empty((capacity, 3 + 2 * n_blades))
+        rec_i = np.empty((capacity, 3 * n_blades), dtype=np.int64)
+        eta = np.array(st.eta, dtype=np.float64, order="C")
+        eta_dot = np.array(st.eta_dot, dtype=np.float64, order="C")
+        basis = np.array(st.basis, dtype=np.int64)
+        stops = st.stops
+        contact = np.array(stops.contact, dtype=np.int64)
+        droop_ext = np.array(stops.droop_extended, dtype=np.bool_)
+        flap_ext = np.array(stops.flap_extended, dtype=np.bool_)
+        if self.lb:
+            lb = np.stack(st.aero_state[:LB_FIELDS])
+            scal[S_STARTED] = 1.0 if st.aero_state.started else 0.0
+        else:
+            lb = self._lb_dummy.copy()
+        azimuth = math.nan if azimuth_rad is None else float(azimuth_rad)
+        spec = self.roll_spec(roll)
         wind_vec = self.wind_vector(wind)
-        # scratch per call: simulator copies (look-ahead threads) share this stepper
-        work = work_array(*self._shape)
-        new_eta = np.empty(self._shape)
-        new_dot = np.empty(self._shape)
-        rolls = rates = None
-        offset = 0
-        while st.time_s < t_end - 1e-12:
-            sim.settle_contacts()  # no batch starts with a blade past a stop
-            if rolls is None or offset >= rolls.shape[0]:
-                rolls, rates = self._roll_table(st.time_s, t_end, roll_fn, max_batch)
-                offset = 0
-            scal[:] = (st.time_s, st.omega_rad_s, st.azimuth_rad, st.max_downward_tip_deflection_m,
-                       st.time_of_max_downward_s, st.min_clearance_m, st.time_of_min_clearance_s)
-            eta = np.array(st.eta, dtype=np.float64, order="C")
-            eta_dot = np.array(st.eta_dot, dtype=np.float64, order="C")
-            stops = st.stops
-            droop_ext = np.array(stops.droop_extended, dtype=np.bool_)
-            flap_ext = np.array(stops.flap_extended, dtype=np.bool_)
-            if self.lb:
-                lb = np.stack(st.aero_state[:LB_FIELDS])
-                started = bool(st.aero_state.started)
-                lb_out = np.empty_like(lb)
-            else:
-                lb, started, lb_out = self._lb_dummy, False, self._lb_dummy
-            sample_time = on_sample.next_record[0] if on_sample is not None else math.inf
-            code, steps = rk4_advance(
-                t_end, t_start, duration, omega_start, omega_end, dt_nominal, sample_time, rolls[offset:],
-                rates[offset:],
-                scal, eta, eta_dot, np.asarray(st.basis, dtype=np.int64), np.asarray(stops.contact, dtype=np.int64),
-                droop_ext,
-                flap_ext, wind_vec, *self._constants, lb, started, lb_out, work, False, new_eta, new_dot)
-            offset += steps
-            if steps:
-                (st.time_s, st.omega_rad_s, st.azimuth_rad, st.max_downward_tip_deflection_m,
-                 st.time_of_max_downward_s, st.min_clearance_m, st.time_of_min_clearance_s) = (float(x) for x in scal)
-                st.eta, st.eta_dot = eta, eta_dot
-                stops.droop_extended[:] = droop_ext
-                stops.flap_extended[:] = flap_ext
-                if self.lb:
-                    st.aero_state = type(st.aero_state)(*lb.copy(), True)
-            if code == SAMPLE_DUE:
-                if on_sample is not None:
-                    on_sample()
-            elif code == EVENT:
-                # the step with a contact event, exactly as _advance_interval does it
-                dt = min(dt_nominal, t_end - st.time_s)
-                frac0 = (st.time_s - t_start) / duration
-                frac1 = (st.time_s + dt - t_start) / duration
-                om0 = omega_start + frac0 * (omega_end - omega_start)
-                om1 = omega_start + frac1 * (omega_end - omega_start)
-                sim._step_with_events(dt, om0, om1, wind, roll_fn)
-                rolls = None  # the step was split: times change
-                if on_sample is not None:
-                    on_sample()
-        return True
+        while True:
+            code = simulate(durations, omega_ends, azimuth, spec, interval, scal, eta, eta_dot, basis, contact,
+                            droop_ext, flap_ext, lb, wind_vec, self.p, self.geometry, self.structure, self.tip,
+                            rec_f, rec_i)
+            if recorder is not None and scal[S_RECORDS] > 0:
+                n = int(scal[S_RECORDS])
+                recorder.extend(rec_f[:n].copy(), rec_i[:n].copy(), n_blades)
+                recorder.next_record_s = float(scal[S_NEXT_RECORD])
+                scal[S_RECORDS] = 0.0
+            if code == DONE:
+                break
+        (st.time_s, st.omega_rad_s, st.azimuth_rad, st.max_downward_tip_deflection_m, st.time_of_max_downward_s,
+         st.min_clearance_m, st.time_of_min_clearance_s) = (float(x) for x in scal[S_TIME:S_T_MIN_CLEAR + 1])
+        st.droop_stop_impacts, st.mode_switches = int(scal[S_IMPACTS]), int(scal[S_SWITCHES])
+        st.energy_removed_by_switches_j = float(scal[S_ENERGY])
+        st.eta, st.eta_dot, st.basis = eta, eta_dot, basis
+        stops.contact, stops.droop_extended, stops.flap_extended = contact, droop_ext, flap_ext
+        if self.lb:
+            st.aero_state = type(st.aero_state)(*lb, bool(scal[S_STARTED]))
+
+
+def swap_projections(sim) -> tuple[np.ndarray, np.ndarray]:
+    """Mode-set swap maps ``eta_new = T[new, old] eta + c[new, old]`` (eq. 16), precomputed.
+
+    ``T = Phi_new^T M Phi_old`` and ``c = Phi_new^T M (q_offset_old - q_offset_new)``: the
+    projection ``Phi_new^T M (Phi_old eta + q_offset_old - q_offset_new)`` of
+    ``BladeStrikeSimulator._apply_contact`` in two small products.
+    """
+    bases, m = sim.bases, sim.structure.mass
+    n, k = len(bases), sim._k0.shape[1]
+    t = np.zeros((n, n, k, k))
+    c = np.zeros((n, n, k))
+    for i, new in enumerate(bases):
+        for j, old in enumerate(bases):
+            t[i, j] = new.shapes.T @ m @ old.shapes
+            c[i, j] = new.shapes.T @ m @ (old.offset - new.offset)
+    return t, c
 
 
 def pack(sim) -> CompiledStepper | None:

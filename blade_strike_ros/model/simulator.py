@@ -257,6 +257,59 @@ def _rigid_rotation(structure: BladeStructure) -> np.ndarray:
     return vec
 
 
+HISTORY_KEYS: tuple[str, ...] = ("time_s", "omega_rad_s", "azimuth_rad", "tip_deflection_m", "hinge_angle_rad",
+                                 "contact", "droop_extended", "flap_extended")
+
+
+class HistoryRecorder:
+    """History of a run, sampled after the first step that reaches each sample time.
+
+    Samples are taken every ``interval_s`` of simulated time (one per step at most); times
+    are recorded relative to ``t0``. The numpy path calls :meth:`sample` after every step, the
+    compiled path hands over blocks of samples the kernel took (:meth:`extend`).
+    """
+
+    def __init__(self, interval_s: float, t0: float) -> None:
+        self.interval_s = interval_s
+        self.t0 = t0
+        self.next_record_s = t0
+        self._rows: list[dict[str, np.ndarray]] = []
+
+    def sample(self, sim: "BladeStrikeSimulator") -> None:
+        """Record the current state if the next sample time is reached."""
+        s = sim.state
+        if s.time_s + 1e-12 < self.next_record_s:
+            return
+        self._rows.append({
+            "time_s": np.array([s.time_s - self.t0]), "omega_rad_s": np.array([s.omega_rad_s]),
+            "azimuth_rad": np.array([s.azimuth_rad]), "tip_deflection_m": -sim.tip_deflection_up()[None],
+            "hinge_angle_rad": sim.hinge_angle()[None], "contact": s.stops.contact[None].copy(),
+            "droop_extended": s.stops.droop_extended[None].copy(),
+            "flap_extended": s.stops.flap_extended[None].copy()})
+        self.next_record_s += self.interval_s
+
+    def extend(self, floats: np.ndarray, ints: np.ndarray, n_blades: int) -> None:
+        """Add a block of samples: ``floats`` (n, 3 + 2B) = t, Omega, psi, tip down (B), hinge (B);
+        ``ints`` (n, 3B) = contact, droop extended, flap extended (B each)."""
+        b = n_blades
+        self._rows.append({
+            "time_s": floats[:, 0] - self.t0, "omega_rad_s": floats[:, 1], "azimuth_rad": floats[:, 2],
+            "tip_deflection_m": floats[:, 3:3 + b], "hinge_angle_rad": floats[:, 3 + b:3 + 2 * b],
+            "contact": ints[:, :b], "droop_extended": ints[:, b:2 * b].astype(bool),
+            "flap_extended": ints[:, 2 * b:].astype(bool)})
+
+    def arrays(self, n_blades: int) -> dict[str, np.ndarray]:
+        """The history as arrays (time-major)."""
+        if not self._rows:
+            return self.empty()
+        return {k: np.concatenate([row[k] for row in self._rows]) for k in HISTORY_KEYS}
+
+    @staticmethod
+    def empty() -> dict[str, np.ndarray]:
+        """A history with no samples."""
+        return {k: np.array([]) for k in HISTORY_KEYS}
+
+
 class BladeStrikeSimulator:
     """Transient aeroelastic response of all blades of a rotor.
 
@@ -636,12 +689,34 @@ class BladeStrikeSimulator:
             st.basis[i] = target
             st.mode_switches += 1
 
-    def _advance_interval(self, duration: float, omega_end: float, wind: WindOverDeck, roll_fn,
-                          azimuth_rad: float | None = None, on_sample=None) -> None:
-        """Integrate ``duration`` seconds, Omega ramping linearly to ``omega_end``."""
-        if self._compiled is not None and self._compiled.advance_interval(  # compiled batches (kernels.py)
-                self, duration, omega_end, wind, roll_fn, azimuth_rad, on_sample):
+    def _advance_profile(self, durations, omega_ends, wind: WindOverDeck, roll,
+                         azimuth_rad: float | None = None, recorder: "HistoryRecorder | None" = None) -> None:
+        """Integrate consecutive intervals; in interval ``i`` Omega ramps linearly to ``omega_ends[i]``.
+
+        Parameters
+        ----------
+        durations, omega_ends
+            Interval lengths [s] and the rotor speed at each interval's end [rad/s].
+        wind
+            Wind over deck, held constant.
+        roll
+            A :class:`ShipRoll` (roll as a function of the simulator time) or a constant
+            ``(angle_rad, rate_rad_s)`` pair.
+        azimuth_rad
+            Measured azimuth of blade 1 set at the start of each interval (``None``: integrate).
+        recorder
+            Receives a history sample after every step that reaches its next sample time.
+        """
+        if self._compiled is not None:  # the whole loop in one compiled call (kernels.py)
+            self._compiled.advance_profile(self, durations, omega_ends, wind, roll, azimuth_rad, recorder)
             return
+        roll_fn = roll.angle_and_rate if isinstance(roll, ShipRoll) else (lambda _t: roll)
+        for duration, omega_end in zip(durations, omega_ends):
+            self._advance_interval(float(duration), float(omega_end), wind, roll_fn, azimuth_rad, recorder)
+
+    def _advance_interval(self, duration: float, omega_end: float, wind: WindOverDeck, roll_fn,
+                          azimuth_rad: float | None = None, recorder: "HistoryRecorder | None" = None) -> None:
+        """Integrate ``duration`` seconds, Omega ramping linearly to ``omega_end`` (numpy path)."""
         st = self.state
         dt_nominal = self.settings.dt_s
         omega_start = st.omega_rad_s
@@ -656,8 +731,8 @@ class BladeStrikeSimulator:
             om0 = omega_start + frac0 * (omega_end - omega_start)
             om1 = omega_start + frac1 * (omega_end - omega_start)
             self._step_with_events(dt, om0, om1, wind, roll_fn)
-            if on_sample is not None:
-                on_sample()
+            if recorder is not None:
+                recorder.sample(self)
 
     def settle_contacts(self) -> None:
         """Apply any contact change the current hinge angles imply (a blade already past a stop).
@@ -737,9 +812,8 @@ class BladeStrikeSimulator:
             raise ConfigError(f"rotor speed: must be finite and >= 0 rad/s, got {inputs.omega_rad_s}")
         if duration_s == 0:
             return
-        roll = (inputs.roll_rad, inputs.roll_rate_rad_s)
-        self._advance_interval(duration_s, inputs.omega_rad_s, inputs.wind, lambda _t: roll,
-                               inputs.azimuth_rad)
+        self._advance_profile([duration_s], [inputs.omega_rad_s], inputs.wind,
+                              (inputs.roll_rad, inputs.roll_rate_rad_s), inputs.azimuth_rad)
 
     def snapshot(self) -> BladeSnapshot:
         """Current blade positions and clearances."""
@@ -778,38 +852,14 @@ class BladeStrikeSimulator:
         start_wall = time.perf_counter()
         st = self.state
         t0 = st.time_s
-        history: dict[str, list] = {k: [] for k in (
-            "time_s", "omega_rad_s", "azimuth_rad", "tip_deflection_m", "hinge_angle_rad",
-            "contact", "droop_extended", "flap_extended")}
         interval = self.settings.record_interval_s
-        next_record = [t0]
-
-        def sample() -> None:
-            if st is not self.state or self.state.time_s + 1e-12 < next_record[0]:
-                return
-            s = self.state
-            history["time_s"].append(s.time_s - t0)
-            history["omega_rad_s"].append(s.omega_rad_s)
-            history["azimuth_rad"].append(s.azimuth_rad)
-            history["tip_deflection_m"].append(-self.tip_deflection_up())
-            history["hinge_angle_rad"].append(self.hinge_angle())
-            history["contact"].append(s.stops.contact.copy())
-            history["droop_extended"].append(s.stops.droop_extended.copy())
-            history["flap_extended"].append(s.stops.flap_extended.copy())
-            next_record[0] += interval
-
-        sample.next_record = next_record  # next sample time, for the compiled batches (kernels.py)
-        roll = self.roll
-        if record and interval > 0:
-            sample()
+        recorder = HistoryRecorder(interval, t0) if record and interval > 0 else None
+        if recorder is not None:
+            recorder.sample(self)
         times, omegas = profile.time_s, profile.omega_rad_s
         if st.time_s == t0 and st.omega_rad_s != omegas[0] and t0 == 0.0:
             st.omega_rad_s = float(omegas[0])
-        for i in range(times.size - 1):
-            self._advance_interval(
-                float(times[i + 1] - times[i]), float(omegas[i + 1]), wind,
-                lambda t: roll.angle_and_rate(t),
-                on_sample=sample if (record and interval > 0) else None)
+        self._advance_profile(np.diff(times), omegas[1:], wind, self.roll, recorder=recorder)
         wall = time.perf_counter() - start_wall
         st = self.state
         simulated = st.time_s - t0
@@ -826,7 +876,7 @@ class BladeStrikeSimulator:
             "wall_time_s": wall,
             "real_time_factor": simulated / wall if wall > 0 else math.inf,
         }
-        arrays = {k: np.array(v) for k, v in history.items()}
+        arrays = recorder.arrays(self.n_blades) if recorder is not None else HistoryRecorder.empty()
         return SimulationResult(summary, arrays)
 
     def total_energy(self) -> float:
@@ -861,12 +911,10 @@ def predict(simulator: BladeStrikeSimulator, profile: RotorSpeedProfile, inputs:
     st = sim.state
     st.max_downward_tip_deflection_m = -math.inf
     st.min_clearance_m = math.inf
-    sim.roll = ShipRoll()
-    roll = (inputs.roll_rad, inputs.roll_rate_rad_s)
+    sim.roll = ShipRoll(hub_height_m=simulator.roll.hub_height_m)  # live roll: the inputs' angle and rate
     t0 = st.time_s
-    for i in range(profile.time_s.size - 1):
-        sim._advance_interval(float(profile.time_s[i + 1] - profile.time_s[i]),
-                              float(profile.omega_rad_s[i + 1]), inputs.wind, lambda _t: roll)
+    sim._advance_profile(np.diff(profile.time_s), profile.omega_rad_s[1:], inputs.wind,
+                         (inputs.roll_rad, inputs.roll_rate_rad_s))
     st = sim.state
     return Prediction(
         min_clearance_m=st.min_clearance_m,
