@@ -26,7 +26,7 @@ from blade_strike_ros.model.envelope import (
 )
 from blade_strike_ros.model.profiles import RotorSpeedProfile, standard_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
-from blade_strike_ros.model.simulator import SimulationSettings
+from blade_strike_ros.model.simulator import BladeStrikeSimulator, SimulationSettings
 
 FULL_SPEEDS_KN = "10:60:5"
 FULL_DIRS_DEG = "0:345:15"
@@ -96,7 +96,8 @@ def bench_envelope(config: str = "config/h46.yaml", budget_s: float = 600.0,
         "grid": f"{full.shape[0]} speeds x {full.shape[1]} directions ({FULL_SPEEDS_KN} kn, {FULL_DIRS_DEG} deg)",
         "cases": n_full,
         "workers": n_workers,
-        "settings": {"method": settings.method, "aero": settings.aero_model, "dt_s": settings.dt_s,
+        "settings": {"method": settings.method, "aero": settings.aero_model,
+                     "dt_s": BladeStrikeSimulator(rotor, settings).dt_s,
                      "n_modes": settings.n_modes, "aero_stations": settings.aero_stations,
                      "compiled": getattr(settings, "compiled", False)},
         "warm_up_s": round(warm_up_s, 2),

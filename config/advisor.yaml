@@ -8,7 +8,7 @@ advisor:
     gust_model: none                   # read-only; none | uniform | linear | step
     modal_swapping: true               # read-only; cantilevered modes while on a stop (eq. 16)
     n_modes: 12                        # read-only; [1, 20]
-    dt_s: 0.001                        # read-only; model time step [1e-5, 0.02] s
+    dt_s: 0.0                          # read-only; model time step [0, 0.02] s; 0 = automatic (2 ms, or less where RK4 needs it)
     update_rate_hz: 50.0               # real-time model update [1, 500] Hz
     publish_rate_hz: 10.0              # tip clearance + advisory [0.5, 100] Hz
     marker_rate_hz: 5.0                # blade markers [0.1, 30] Hz

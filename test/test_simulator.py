@@ -19,6 +19,8 @@ from blade_strike_ros.model.profiles import (
 )
 from blade_strike_ros.model.rotor_config import BladeProperties, load_rotor_config
 from blade_strike_ros.model.simulator import (
+    AUTOMATIC_STEPS_S,
+    RK4_STABILITY_LIMIT,
     BladeStrikeSimulator,
     RotorInputs,
     SimulationSettings,
@@ -312,3 +314,21 @@ def test_step_beyond_the_rk4_stability_limit_is_refused(h46):
         BladeStrikeSimulator(h46, SimulationSettings(n_modes=20, dt_s=1e-3))
     with pytest.raises(ConfigError, match="modal-hinged with 10 modes"):
         BladeStrikeSimulator(h46, SimulationSettings(method="modal-hinged", n_modes=10, dt_s=2e-3))
+
+
+@pytest.mark.parametrize("method,modes,expected", [
+    ("modal-swapping", 12, 2e-3),   # limit 2.13 ms: the converged default of docs/validation.md
+    ("modal-swapping", 16, 1e-3),   # limit 1.44 ms
+    ("modal-swapping", 20, 5e-4),   # limit 0.93 ms
+    ("modal-hinged", 12, 1e-3),     # limit 1.29 ms (stop spring projected on the hinged modes)
+    ("physical", 12, 1e-3),         # trapezoidal, A-stable
+])
+def test_automatic_step_is_the_largest_listed_step_inside_the_rk4_limit(h46, method, modes, expected):
+    sim = BladeStrikeSimulator(h46, SimulationSettings(method=method, n_modes=modes, compiled=False))
+    assert sim.settings.dt_s is None
+    assert sim.dt_s == expected
+    omega = sim.highest_modal_frequency_rad_s()
+    if method != "physical":
+        assert sim.dt_s * omega <= RK4_STABILITY_LIMIT
+        larger = [dt for dt in AUTOMATIC_STEPS_S if dt > sim.dt_s]
+        assert all(dt * omega > RK4_STABILITY_LIMIT for dt in larger[-1:])  # the next one up is unstable

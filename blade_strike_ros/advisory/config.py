@@ -77,8 +77,9 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
                   "cantilevered modes while a blade is on a stop (eq. 16)", read_only=True),
     ParameterSpec("n_modes", "integer", 12, "number of modes per blade", 1, 20,
                   read_only=True),
-    ParameterSpec("dt_s", "double", 0.001, "model time step [s]", 1e-5, 0.02,
-                  read_only=True),
+    ParameterSpec("dt_s", "double", 0.0,
+                  "model time step [s]; 0 = automatic (2 ms where RK4 is stable with n_modes, else "
+                  "1 ms, 0.5 ms, ...)", 0.0, 0.02, read_only=True),
     ParameterSpec("update_rate_hz", "double", 50.0,
                   "real-time model update rate [Hz]", 1.0, 500.0),
     ParameterSpec("publish_rate_hz", "double", 10.0,
@@ -181,7 +182,7 @@ class AdvisorConfig:
     gust_model: str = "none"
     modal_swapping: bool = True
     n_modes: int = 12
-    dt_s: float = 0.001
+    dt_s: float = 0.0
     update_rate_hz: float = 50.0
     publish_rate_hz: float = 10.0
     marker_rate_hz: float = 5.0

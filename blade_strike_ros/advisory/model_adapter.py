@@ -41,7 +41,7 @@ class SimulatorModel:
                 gust=GustModel(kind=config.gust_model),
                 method="modal-swapping" if config.modal_swapping else "modal-hinged",
                 n_modes=config.n_modes,
-                dt_s=config.dt_s,
+                dt_s=config.dt_s if config.dt_s > 0.0 else None,  # 0: the simulator's automatic step
             )
             self.sim = BladeStrikeSimulator(self.rotor, settings)
             self.sim.reset_static()

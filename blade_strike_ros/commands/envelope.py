@@ -46,6 +46,7 @@ from blade_strike_ros.model.envelope import (
 from blade_strike_ros.model.environment import KNOT_M_S
 from blade_strike_ros.model.profiles import RotorSpeedProfile, resolve_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
+from blade_strike_ros.model.simulator import BladeStrikeSimulator
 
 METRE_PER_INCH = 0.0254
 INTERRUPTED_EXIT = 130
@@ -213,7 +214,8 @@ def run(args: argparse.Namespace) -> int:
     payload["criterion_in"] = envelope.criterion_m / METRE_PER_INCH
     payload["inputs"] = {
         "config": str(args.config), "profile": profile.name, "gust": args.gust, "aero": args.aero,
-        "method": args.method, "modes": args.modes, "dt_s": args.dt_s, "aero_stations": args.aero_stations,
+        "method": args.method, "modes": args.modes, "dt_s": BladeStrikeSimulator(rotor, settings).dt_s,
+        "aero_stations": args.aero_stations,
         "alpha_w_deg": args.alpha_w_deg, "kappa_vert": args.kappa_vert, "kappa_lat": args.kappa_lat,
         "roll_amp_deg": args.roll_amp_deg, "setup_id": setup_id}
     payload["run"] = {"cases_run": total - resumed, "cases_resumed": resumed, "wall_time_s": wall,

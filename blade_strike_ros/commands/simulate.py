@@ -29,7 +29,9 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--aero", choices=AERO_MODELS, default="quasi-steady-nonlinear", help="section aerodynamics")
     p.add_argument("--method", choices=METHODS, default="modal-swapping", help="integration method")
     p.add_argument("--modes", type=int, default=12, help="modes per mode set, 1..40")
-    p.add_argument("--dt-s", type=float, default=1.0e-3, help="time step [s], 1e-6..0.02")
+    p.add_argument("--dt-s", type=float, default=None,
+                   help="time step [s], 1e-6..0.02 (default: automatic, 2 ms for the modal methods where "
+                        "RK4 is stable, else 1 ms, 0.5 ms, ...; 1 ms for physical)")
     p.add_argument("--flap-only", action="store_true", help="flap-only structure (no torsion DOFs)")
     p.add_argument("--flap-damper-n-m-s-rad", type=float, default=None,
                    help="flap damper C_beta [N m s/rad] (default: the rotor file's)")
@@ -102,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     summary["safe"] = bool(summary["min_clearance_m"] > rotor.strike.clearance_criterion_m)
     summary["inputs"] = {
         "config": str(args.config), "profile": profile.name, "aero": args.aero, "method": args.method,
-        "modes": args.modes, "dt_s": args.dt_s, "gust": args.gust, "wod_speed_kn": args.wod_speed_kn,
+        "modes": args.modes, "dt_s": simulator.dt_s, "gust": args.gust, "wod_speed_kn": args.wod_speed_kn,
         "wod_dir_deg": args.wod_dir_deg, "flap_only": args.flap_only}
     if args.csv:
         write_history_csv(result, args.csv)

@@ -59,26 +59,34 @@ N_PARAMS = 55
 LB_FIELDS = 10
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _clip(x, lo, hi):
     return min(max(x, lo), hi)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _smoothstep(x, low, inv_width):
     """section.smoothstep with ``inv_width = 1.0 / (high - low)`` computed once."""
     t = _clip((x - low) * inv_width, 0.0, 1.0)
     return t * t * (3.0 - 2.0 * t)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
+def _atan2(y, x):
+    """math.atan2, through atan(y / x) for x > 0 (a third cheaper; equal to an ulp or two)."""
+    if x > 0.0:
+        return math.atan(y / x)
+    return math.atan2(y, x)
+
+
+@njit(cache=True, nogil=True)
 def _f_static(abs_a, alpha1, s1, s2):
     if abs_a <= alpha1:
         return 1.0 - 0.3 * math.exp(min(abs_a - alpha1, 0.0) / s1)
     return 0.04 + 0.66 * math.exp(min(alpha1 - abs_a, 0.0) / s2)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _air_loads(e, ed, basis, omega, psi, roll, rate, wind, p, phase, st_r, st_x, st_dr, st_twist,
                sw_all, ss_all, sp_all, ss0_all, sp0_all, table, lb_in, started, dt_s, lb_out, gen, scratch):
     """Generalised aero loads ``gen`` (B, k); writes the L-B state after ``dt_s`` to ``lb_out``."""
@@ -179,7 +187,7 @@ def _air_loads(e, ed, basis, omega, psi, roll, rate, wind, p, phase, st_r, st_x,
             u_chord = u_t * cth + u_p * sth
             u_normal = u_t * sth - u_p * cth
             speed = math.sqrt(u_t * u_t + u_p * u_p)
-            alpha_34 = math.atan2(u_normal + theta_dot * pitch_arm, u_chord)
+            alpha_34 = _atan2(u_normal + theta_dot * pitch_arm, u_chord)
             # static weight; w is exactly 0 (no table, alpha itself not needed) when the flow is
             # surely inside the attached range and above the low speed: skip one atan2 there
             w_speed = 1.0 - _smoothstep(speed, v_low, inv_speed_width)
@@ -188,7 +196,7 @@ def _air_loads(e, ed, basis, omega, psi, roll, rate, wind, p, phase, st_r, st_x,
                 alpha = 0.0  # not used
                 w = 0.0
             else:
-                alpha = math.atan2(u_normal, u_chord)
+                alpha = _atan2(u_normal, u_chord)
                 w_alpha = _smoothstep(abs(alpha), a_lo, inv_alpha_width)
                 w = 1.0 - (1.0 - w_alpha) * (1.0 - w_speed)
             if speed > 0.0:  # cos/sin of atan2(u_normal, u_chord), to rounding
@@ -309,7 +317,7 @@ def _air_loads(e, ed, basis, omega, psi, roll, rate, wind, p, phase, st_r, st_x,
             gen[b, k] = a1 + a2
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _acceleration(e, ed, basis, omega, contact, damper_on, p, m_inv, k0_all, k2_all, f0_all, f2_all,
                   hinge_all, hinge_off, hh_all, gen, rhs, out):
     """Modal acceleration (simulator._operators + _acceleration) into ``out`` (B, k)."""
@@ -748,7 +756,7 @@ class CompiledStepper:
         p[P_TOL] = _simulator_module().LIFT_OFF_TOLERANCE_RAD
         p[P_DROOP_SPEED] = rotor.droop_stop_speed_rad_s
         p[P_SWAP] = 1.0 if s.method == "modal-swapping" else 0.0
-        p[P_DT] = s.dt_s
+        p[P_DT] = sim.dt_s
         p[P_IMPACT_RATE] = _simulator_module().IMPACT_HINGE_RATE_RAD_S
         self.p = p
         self.lb = s.aero_model == "leishman-beddoes"

@@ -54,6 +54,12 @@ LIFT_OFF_TOLERANCE_RAD = 1e-6  # 0.00006 deg: far below the 0.1 deg stop complia
 RK4_STABILITY_LIMIT = 0.95 * 2.0 * math.sqrt(2.0)
 #: A landing on the droop stop counts as an impact when the hinge closes faster than this.
 IMPACT_HINGE_RATE_RAD_S = 0.02
+#: Automatic time step of the modal methods: the first of these inside the RK4 stability limit.
+#: 2 ms is converged for the H-46 with 12 modes (docs/validation.md: convergence study and the
+#: wind cases); more modes, or modal-hinged (stop spring on the hinged modes), need less.
+AUTOMATIC_STEPS_S: tuple[float, ...] = (2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4, 5e-5, 2.5e-5, 1e-5, 5e-6, 2.5e-6, 1e-6)
+#: Automatic time step of the physical (trapezoidal, A-stable) method.
+PHYSICAL_AUTOMATIC_DT_S = 1e-3
 
 
 @dataclass(frozen=True)
@@ -69,7 +75,9 @@ class SimulationSettings:
     n_modes
         Modes per mode set (modal methods), 1..40.
     dt_s
-        Time step [s], 1e-6..0.02.
+        Time step [s], 1e-6..0.02; ``None`` (default) chooses it: for the modal methods the
+        first of :data:`AUTOMATIC_STEPS_S` (2 ms, 1 ms, ...) inside the RK4 stability limit, for
+        ``physical`` 1 ms. :attr:`BladeStrikeSimulator.dt_s` is the step in use.
     gust
         Gust distribution over the disk (eqs. 10-12, step).
     aero_stations
@@ -95,7 +103,7 @@ class SimulationSettings:
     aero_model: str = "quasi-steady-nonlinear"
     method: str = "modal-swapping"
     n_modes: int = 12
-    dt_s: float = 1.0e-3
+    dt_s: float | None = None
     gust: GustModel = field(default_factory=GustModel)
     aero_stations: int = 16
     root_cutout_fraction: float = 0.2
@@ -113,7 +121,7 @@ class SimulationSettings:
             raise ConfigError(f"method '{self.method}': unknown (allowed: {', '.join(METHODS)})")
         if not (isinstance(self.n_modes, int) and 1 <= self.n_modes <= 40):
             raise ConfigError(f"modes: expected an integer in [1, 40], got {self.n_modes!r}")
-        if not (math.isfinite(self.dt_s) and 1e-6 <= self.dt_s <= 0.02):
+        if self.dt_s is not None and not (math.isfinite(self.dt_s) and 1e-6 <= self.dt_s <= 0.02):
             raise ConfigError(f"dt: time step must be in [1e-6, 0.02] s, got {self.dt_s}")
         if not (isinstance(self.aero_stations, int) and 4 <= self.aero_stations <= 64):
             raise ConfigError(f"aero_stations: expected an integer in [4, 64], got {self.aero_stations!r}")
@@ -345,7 +353,8 @@ class BladeStrikeSimulator:
                                               rotor.speed_of_sound_m_s, rotor.air_density_kg_m3)
         self.bases = self._build_bases()
         self._stack()
-        self._check_step_stability()
+        #: time step in use [s] (``settings.dt_s``, or the automatic step when that is None)
+        self.dt_s = self._choose_step()
         # compiled fast path (kernels.py); None: numpy reference path only
         self._compiled = None
         if s.compiled:
@@ -376,15 +385,30 @@ class BladeStrikeSimulator:
                 top = max(top, float(np.sqrt(max(eig[-1], 0.0))))
         return top
 
-    def _check_step_stability(self) -> None:
-        """Refuse a modal RK4 step beyond its stability limit (|lambda dt| < 2 sqrt 2)."""
+    def _choose_step(self) -> float:
+        """The time step in use: the settings' (refused beyond the RK4 limit) or the automatic one.
+
+        The modal RK4 step must keep |lambda dt| < 2 sqrt 2 (with a 5 % margin) for the highest
+        modal frequency; an explicit ``dt_s`` beyond that is refused with a clear error, the
+        automatic step is the first of :data:`AUTOMATIC_STEPS_S` inside it.
+        """
+        s = self.settings
         omega = self.highest_modal_frequency_rad_s()
         limit = RK4_STABILITY_LIMIT / omega if omega > 0 else math.inf
-        if self.settings.dt_s > limit:
+        if s.dt_s is None:
+            if s.method == "physical":
+                return PHYSICAL_AUTOMATIC_DT_S
+            for dt in AUTOMATIC_STEPS_S:
+                if dt <= limit:
+                    return dt
+            raise ConfigError(f"dt: no automatic step inside the RK4 stability limit {limit:.3g} s of "
+                              f"{s.method} with {s.n_modes} modes; use fewer --modes")
+        if s.dt_s > limit:
             raise ConfigError(
-                f"dt: {self.settings.dt_s:g} s is beyond the RK4 stability limit {limit:.3g} s of "
-                f"{self.settings.method} with {self.settings.n_modes} modes (highest modal frequency "
+                f"dt: {s.dt_s:g} s is beyond the RK4 stability limit {limit:.3g} s of "
+                f"{s.method} with {s.n_modes} modes (highest modal frequency "
                 f"{omega:.4g} rad/s); use a smaller --dt-s or fewer --modes")
+        return float(s.dt_s)
 
     def _build_bases(self) -> list[ModeBasis]:
         st, rotor, s = self.structure, self.rotor, self.settings
@@ -718,7 +742,7 @@ class BladeStrikeSimulator:
                           azimuth_rad: float | None = None, recorder: "HistoryRecorder | None" = None) -> None:
         """Integrate ``duration`` seconds, Omega ramping linearly to ``omega_end`` (numpy path)."""
         st = self.state
-        dt_nominal = self.settings.dt_s
+        dt_nominal = self.dt_s
         omega_start = st.omega_rad_s
         t_start = st.time_s
         t_end = t_start + duration

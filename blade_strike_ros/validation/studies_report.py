@@ -24,6 +24,7 @@ import numpy as np
 from blade_strike_ros.model.environment import KNOT_M_S
 from blade_strike_ros.model.envelope import EnvelopeCase, Envelope, strike_deflection_interval
 from blade_strike_ros.model.rotor_config import load_rotor_config
+from blade_strike_ros.model.simulator import BladeStrikeSimulator
 from blade_strike_ros.model.studies import (
     LEAD_LAG_DAMPER_N_M_S_RAD,
     StudyOptions,
@@ -460,7 +461,8 @@ def write_studies_report(out: Path, *, config: str | Path = "config/h46.yaml", w
     s = options.settings
     parts = [HEADER.format(
         date=time.strftime("%Y-%m-%d"), config=config, names=", ".join(REPORT_STUDIES),
-        settings=f"{s.method}, {s.n_modes} modes, dt {s.dt_s:g} s, {s.aero_stations} aero stations, "
+        settings=f"{s.method}, {s.n_modes} modes, dt {BladeStrikeSimulator(options.rotor, s).dt_s:g} s"
+                 f"{' (automatic)' if s.dt_s is None else ''}, {s.aero_stations} aero stations, "
                  f"aero {s.aero_model} unless the study varies it",
         strike=options.rotor.strike.strike_tip_deflection_m, criterion=baseline.criterion_m)]
     try:

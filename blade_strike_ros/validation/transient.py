@@ -61,12 +61,12 @@ def convergence_cases(quick: bool) -> tuple[ConvergenceCase, list[ConvergenceCas
     return reference, cases
 
 
-def converged_statement(cases: list[ConvergenceCase], results: dict, ref_max: float) -> str:
+def converged_statement(cases: list[ConvergenceCase], results: dict, ref_max: float, default_dt_s: float) -> str:
     """The fewest modes and largest step from which modal swapping stays within tolerance.
 
     "Converged" means every case with at least that many modes (at dt = 1e-3 s) and every
     step up to that size (at the default number of modes) is within :data:`TOLERANCE` of the reference, so a lucky
-    single case does not count.
+    single case does not count. ``default_dt_s``: the simulator's automatic step at the default modes.
     """
     def ok(case: ConvergenceCase) -> bool:
         if case not in results:  # refused (unstable step)
@@ -86,9 +86,12 @@ def converged_statement(cases: list[ConvergenceCase], results: dict, ref_max: fl
         largest = c.dt_s
     if fewest is None or largest is None:
         return f"**Modal swapping did not converge to within {TOLERANCE:.0%} of the reference in this study.**"
+    inside = fewest <= DEFAULT_MODES and default_dt_s <= largest
     return (f"Modal swapping is within {TOLERANCE:.0%} of the physical-space maximum for every case with "
             f"{fewest} or more modes (dt = 1e-3 s) and, with {DEFAULT_MODES} modes, for every step up to "
-            f"dt = {largest:g} s. The defaults ({DEFAULT_MODES} modes, dt = 1e-3 s) sit inside that region.")
+            f"dt = {largest:g} s. The defaults ({DEFAULT_MODES} modes, automatic step dt = {default_dt_s:g} s, the "
+            f"largest of 2, 1, 0.5, ... ms inside the RK4 stability limit) "
+            + ("sit inside that region." if inside else "**do not sit inside that region.**"))
 
 
 def _settings(case: ConvergenceCase) -> SimulationSettings:
@@ -130,7 +133,8 @@ def transient_section(figures_dir: Path, quick: bool = False) -> str:
         lines.append(f"| {case.method} | {modes} | {case.dt_s:g} | {s['max_downward_tip_deflection_m']:.4f} | "
                      f"{err:+.2f} % | {s['time_of_max_downward_s']:.2f} | {s['droop_stop_impacts']} | "
                      f"{s['energy_removed_by_switches_j']:.1f} | {s['real_time_factor']:.2f} |")
-    lines += ["", converged_statement(cases, results, ref_max), ""]
+    default_dt = BladeStrikeSimulator(rotor, SimulationSettings(gust=LINEAR_GUST)).dt_s
+    lines += ["", converged_statement(cases, results, ref_max, default_dt), ""]
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(reference.history["time_s"], -reference.history["tip_deflection_m"][:, 0], "k", lw=1.4,
             label="physical (reference)")
@@ -158,9 +162,11 @@ def robustness_section(rotor: RotorConfig) -> str:
     counts = sorted({6, 8, DEFAULT_MODES, 16})
     lines = ["### Number of modes across wind cases", "",
              "Envelope conditions where the droop-stop contact sequence is rich. Maximum downward tip "
-             "deflection [m], run-up, dt = 1e-3 s, modal swapping against the physical-space solution "
-             "(dt = 5e-4 s):", "",
-             "| gust | WOD | physical | " + " | ".join(f"{n} modes" for n in counts) + " |",
+             "deflection [m], run-up, modal swapping at the automatic step (in the column head) against "
+             "the physical-space solution (dt = 5e-4 s):", "",
+             "| gust | WOD | physical | " + " | ".join(
+                 f"{n} modes, {BladeStrikeSimulator(rotor, SimulationSettings(n_modes=n)).dt_s * 1e3:g} ms"
+                 for n in counts) + " |",
              "|---|---|---|" + "---|" * len(counts)]
     worst = {n: 0.0 for n in counts}
     for gust_kind, speed_kn, direction_deg in ROBUSTNESS_CASES:
