@@ -26,6 +26,10 @@ def main(argv: list[str] | None = None) -> int:
 
         report["simulator_real_time_factor"] = bench_simulator()
         _print_part("simulator", report["simulator_real_time_factor"])
+        from blade_strike_ros.bench_model import bench_lookahead
+
+        report["lookahead_whole_run_up"] = bench_lookahead()
+        _print_part("look-ahead", report["lookahead_whole_run_up"])
     if "envelope" in wanted:
         from blade_strike_ros.bench_envelope import bench_envelope
 

@@ -4,9 +4,11 @@ Real-time factor = simulated seconds / wall seconds on one core, for the H-46 ru
 (config/h46.yaml, standard ``run-up`` profile, 25 s) in a 40-kn linear gust from 90 deg, for
 every aero model and method:
 
-- modal methods at dt = 1 ms: the compiled path (numba kernels, ``compiled=True``) over the
-  whole run-up, and the numpy reference path (``compiled=False``) over the first
-  ``segment_s`` seconds (it runs at about real time);
+- modal methods, compiled path (numba kernels, ``compiled=True``) over the whole run-up at
+  the converged default step (the simulator's automatic step: 2 ms for modal swapping with
+  12 modes, 1 ms for modal-hinged, see docs/validation.md) and at a fixed 1 ms; the numpy
+  reference path (``compiled=False``, 1 ms) over the first ``segment_s`` seconds (it runs at
+  about real time);
 - ``physical`` (trapezoidal, numpy only) at dt = 0.5 ms over the first ``segment_s`` seconds.
 
 JIT compile time is excluded (a short warm-up run first; it is reported as
@@ -60,6 +62,7 @@ def _timed_run(rotor, settings, profile, wind) -> dict:
     simulated = result.summary["simulated_time_s"]
     return {
         "n_modes": settings.n_modes if settings.method != "physical" else None,
+        "dt_s": sim.dt_s,
         "aero_stations": settings.aero_stations,
         "simulated_s": round(simulated, 3),
         "wall_s": round(wall, 3),
@@ -99,25 +102,48 @@ def bench_simulator(segment_s: float = 5.0, reference: bool = True,
             base = {"aero_model": aero, "method": method}
             if method == "physical":
                 settings = SimulationSettings(method=method, dt_s=5e-4, aero_model=aero, gust=gust)
-                rows.append({**base, "path": "numpy", "dt_s": 5e-4, **_timed_run(rotor, settings, segment, wind)})
+                rows.append({**base, "path": "numpy", **_timed_run(rotor, settings, segment, wind)})
                 continue
-            settings = SimulationSettings(method=method, dt_s=1e-3, aero_model=aero, gust=gust, compiled=True,
-                                          **modes)
-            row = {**base, "path": "compiled", "dt_s": 1e-3}
-            if not warm:  # JIT compile (or cache load) outside the timings
-                start = time.perf_counter()
-                _timed_run(rotor, settings, _segment(profile, 0.05), wind)
-                row["warmup_s"] = round(time.perf_counter() - start, 2)
-                warm = True
-            row.update(_timed_run(rotor, settings, profile, wind))
-            if method == "modal-swapping":
-                row["goal_real_time_factor"] = GOALS.get(aero)
-            rows.append(row)
+            for dt, label in ((None, "compiled, default step"), (1e-3, "compiled, 1 ms")):
+                settings = SimulationSettings(method=method, dt_s=dt, aero_model=aero, gust=gust, compiled=True,
+                                              **modes)
+                row = {**base, "path": label}
+                if not warm:  # JIT compile (or cache load) outside the timings
+                    start = time.perf_counter()
+                    _timed_run(rotor, settings, _segment(profile, 0.05), wind)
+                    row["warmup_s"] = round(time.perf_counter() - start, 2)
+                    warm = True
+                row.update(_timed_run(rotor, settings, profile, wind))
+                if method == "modal-swapping" and dt is None:
+                    row["goal_real_time_factor"] = GOALS.get(aero)
+                rows.append(row)
+                if row["dt_s"] == 1e-3:  # the default step is 1 ms already: no second row
+                    break
             if reference:
                 settings = SimulationSettings(method=method, dt_s=1e-3, aero_model=aero, gust=gust,
                                               compiled=False, **modes)
-                rows.append({**base, "path": "numpy", "dt_s": 1e-3, **_timed_run(rotor, settings, segment, wind)})
+                rows.append({**base, "path": "numpy", **_timed_run(rotor, settings, segment, wind)})
     return rows
+
+
+def bench_lookahead(repeats: int = 5) -> dict:
+    """Wall time of one whole-engagement look-ahead (:func:`~blade_strike_ros.model.simulator.predict`).
+
+    From the static state (rotor stopped, blades on the droop stops) along the whole 25-s
+    run-up in a 40-kn linear gust from 90 deg, defaults (QS nonlinear, modal swapping, 12
+    modes, automatic step): what the advisor runs for "is it safe to engage now?". Best and
+    median of ``repeats`` (JIT warm).
+    """
+    from blade_strike_ros.model.simulator import BladeStrikeSimulator, RotorInputs, SimulationSettings, predict
+
+    rotor, profile, wind, gust = _setup()
+    sim = BladeStrikeSimulator(rotor, SimulationSettings(gust=gust))
+    sim.reset_static()
+    inputs = RotorInputs(omega_rad_s=0.0, wind=wind)
+    predict(sim, _segment(profile, 0.05), inputs)  # JIT warm-up
+    walls = sorted(predict(sim, profile, inputs).wall_time_s for _ in range(repeats))
+    return {"horizon_s": float(profile.duration_s), "dt_s": sim.dt_s, "best_wall_s": round(walls[0], 3),
+            "median_wall_s": round(walls[len(walls) // 2], 3)}
 
 
 if __name__ == "__main__":
