@@ -129,3 +129,19 @@ def test_live_advance_and_look_ahead_match_numpy(rotor):
 def test_physical_method_has_no_kernel(rotor):
     sim = BladeStrikeSimulator(rotor, SimulationSettings(method="physical", dt_s=1e-3))
     assert sim._compiled is None
+
+
+def test_history_handed_over_in_blocks_equals_one_block(rotor):
+    """A full record buffer makes the kernel return and resume mid-interval: same run, same history."""
+    omega = 0.35 * rotor.nominal_rotor_speed_rad_s
+    results = []
+    for block in (100_000, 7):
+        sim = BladeStrikeSimulator(rotor, SimulationSettings(gust=_gust("linear"), record_interval_s=0.01))
+        sim._compiled.max_records_per_call = block
+        sim.state.omega_rad_s = omega
+        results.append(sim.run(constant_profile(omega, 0.5), WIND))
+    one, blocks = results
+    assert one.history["time_s"].size == blocks.history["time_s"].size == 51
+    for key, values in one.history.items():
+        np.testing.assert_array_equal(blocks.history[key], values, err_msg=key)
+    assert blocks.summary["max_downward_tip_deflection_m"] == one.summary["max_downward_tip_deflection_m"]

@@ -770,6 +770,8 @@ class CompiledStepper:
         self.tip = (f64(sim._tip), f64(sim._tip_off))
         self._lb_dummy = np.zeros((LB_FIELDS, 1, 1))
         self._shape = (sim.n_blades, sim._k0.shape[1])
+        #: history samples per kernel call (the kernel returns to hand over a full buffer)
+        self.max_records_per_call = 100_000
         self._wind_cache = (None, np.zeros(5))  # (WindOverDeck, vector): one tuple, thread-safe swap
 
     def wind_vector(self, wind) -> np.ndarray:
@@ -845,7 +847,7 @@ class CompiledStepper:
         if recorder is not None and recorder.interval_s > 0:
             interval = recorder.interval_s
             scal[S_NEXT_RECORD] = recorder.next_record_s
-            capacity = int(min(float(np.sum(durations)) / interval + 3.0, 100_000.0))
+            capacity = int(min(float(np.sum(durations)) / interval + 3.0, self.max_records_per_call))
         else:
             interval, capacity = math.inf, 0
             scal[S_NEXT_RECORD] = math.inf
