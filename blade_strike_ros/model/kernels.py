@@ -1,4 +1,4 @@
-"""Compiled (numba) fast path of the modal RK4 step of :mod:`blade_strike_ros.model.simulator`.
+"""Compiled (numba) fast path of the modal methods of :mod:`blade_strike_ros.model.simulator`.
 
 The numpy code in the simulator (``_air_loads``, ``_operators``, ``_acceleration``, the
 section models and :func:`~blade_strike_ros.model.environment.air_velocity_hub`) is the
@@ -7,23 +7,29 @@ it matters for rounding, station by station in one compiled loop (``test/test_ke
 checks the two agree). Everything the kernels need is packed once into plain arrays by
 :func:`pack` when the simulator is built (:class:`CompiledStepper`).
 
-Kernel
-------
-``rk4_advance`` (the one entry point, so the JIT compiles one kernel)
-    Up to the end of an interval, plain RK4 steps of all blades as
-    ``BladeStrikeSimulator._step_with_events`` makes them when no contact event occurs:
-    kinematics, air velocity of the gust model with ship roll, section loads (quasi-steady
-    linear / nonlinear, Leishman-Beddoes), generalised loads, stop spring and flap damper
-    operators, modal acceleration, commit, stop extension rules, tip / clearance tracking.
-    It stops *before* a step in which a blade's contact gap changes sign (Python then makes
-    that step with the event location and mode swap, as before) and after a step that
-    reaches the next sample time. With ``trial=True`` it makes a single step without commit
-    (the simulator's ``_trial_step``, used by the Python event handling).
+Kernels
+-------
+:func:`simulate` (the entry point of every run)
+    A whole sequence of profile intervals in one call: ``_advance_interval`` for each, every
+    step through :func:`_step_with_events` (the simulator's ``_step_with_events``: settle
+    contacts, RK4 step, contact / lift-off located by the secant on the gap, mode-set swap by
+    the precomputed M-orthogonal projections of :func:`swap_projections` with the removed
+    kinetic energy, impacts, stop extension rules, tip / clearance tracking) and the history
+    samples of ``run`` (:func:`_record`). Python is entered once per run (or once per full
+    history buffer), not per interval or per event.
+:func:`_rk4_step`
+    One classical RK4 step of all blades: kinematics, air velocity of the gust model with
+    ship roll, section loads (quasi-steady linear / nonlinear, Leishman-Beddoes), generalised
+    loads, stop spring and flap damper operators, modal acceleration. Also the compiled
+    ``_trial_step`` (:meth:`CompiledStepper.trial_step`).
+
+All kernels release the GIL (``nogil``): a look-ahead in a thread runs beside the node.
 
 Numerics: the same expressions in the same order as the numpy code where rounding is
 affected, except sums over modes and stations (loop order instead of einsum) and cos/sin of
-the flow angle taken as U_c / V, U_n / V; so results agree to rounding (~1e-14 relative over
-a 25-s run-up), not bit for bit. Where the static weight is exactly zero (surely attached
+the flow angle taken as U_c / V, U_n / V, atan(y / x) for atan2(y, x) when x > 0, and the
+mode-swap projection in two precomputed products; so results agree to rounding (~1e-12
+relative over a 25-s run-up with contacts), not bit for bit. Where the static weight is exactly zero (surely attached
 flow, above the low speed) the flow-angle atan2 and the table lookup are skipped, exactly.
 
 Supported: modal methods (``modal-hinged``, ``modal-swapping``), every gust model, every aero
