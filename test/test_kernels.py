@@ -145,3 +145,24 @@ def test_history_handed_over_in_blocks_equals_one_block(rotor):
     for key, values in one.history.items():
         np.testing.assert_array_equal(blocks.history[key], values, err_msg=key)
     assert blocks.summary["max_downward_tip_deflection_m"] == one.summary["max_downward_tip_deflection_m"]
+
+
+def test_look_ahead_matches_numpy_with_roll_rate_at_hub_height(rotor):
+    """predict() on both paths: the live roll rate acts at the simulator's hub height (eq. 9)."""
+    from blade_strike_ros.model.profiles import remaining_profile
+    from blade_strike_ros.model.simulator import RotorInputs, predict
+
+    profile = remaining_profile("run-up", rotor.nominal_rotor_speed_rad_s, 0.3 * rotor.nominal_rotor_speed_rad_s)
+    profile = type(profile)("first 1.5 s", profile.time_s[:151], profile.omega_rad_s[:151])
+    inputs = RotorInputs(omega_rad_s=0.3 * rotor.nominal_rotor_speed_rad_s, wind=WIND, roll_rad=0.05,
+                         roll_rate_rad_s=0.08)
+    found = []
+    for compiled, hub in ((False, 10.0), (True, 10.0), (True, 0.0)):
+        sim = BladeStrikeSimulator(rotor, SimulationSettings(gust=_gust("linear"), compiled=compiled),
+                                   roll=ShipRoll(hub_height_m=hub))
+        found.append(predict(sim, profile, inputs))
+    ref, got, no_hub = found
+    assert got.max_downward_tip_deflection_m == pytest.approx(ref.max_downward_tip_deflection_m, rel=1e-9)
+    assert got.min_clearance_m == pytest.approx(ref.min_clearance_m, rel=1e-9)
+    # 0.8 m/s of lateral hub velocity changes the answer: the hub height is not dropped
+    assert abs(no_hub.max_downward_tip_deflection_m - got.max_downward_tip_deflection_m) > 1e-4
