@@ -15,7 +15,7 @@ import numpy as np
 
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.environment import KNOT_M_S, GustModel, WindOverDeck
-from blade_strike_ros.model.profiles import standard_profile
+from blade_strike_ros.model.profiles import constant_profile, standard_profile
 from blade_strike_ros.model.rotor_config import RotorConfig, load_rotor_config
 from blade_strike_ros.model.simulator import BladeStrikeSimulator, SimulationResult, SimulationSettings
 
@@ -119,6 +119,9 @@ def transient_section(figures_dir: Path, quick: bool = False) -> str:
              "| method | modes | dt [s] | max downward tip [m] | error vs reference | time of max [s] | "
              "droop-stop impacts | energy removed by swaps [J] | real-time factor |",
              "|---|---|---|---|---|---|---|---|---|"]
+    # JIT compile (or cache load) of the kernels outside the real-time factors of the table
+    BladeStrikeSimulator(rotor, SimulationSettings(gust=LINEAR_GUST)).run(constant_profile(1.0, 0.05),
+                                                                          CONVERGENCE_WIND, record=False)
     results = {}
     for case in cases:
         modes = "all" if case.method == "physical" else str(case.n_modes)
