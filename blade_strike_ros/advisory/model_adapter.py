@@ -45,6 +45,7 @@ class SimulatorModel:
             )
             self.sim = BladeStrikeSimulator(self.rotor, settings)
             self.sim.reset_static()
+            self.sim.warm_up()  # kernels loaded now, not on the node's first update tick
 
     def reset(self) -> None:
         """Rotor stopped, blades at rest on the droop stops."""

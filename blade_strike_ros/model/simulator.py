@@ -306,7 +306,7 @@ class HistoryRecorder:
             "contact": ints[:, :b], "droop_extended": ints[:, b:2 * b].astype(bool),
             "flap_extended": ints[:, 2 * b:].astype(bool)})
 
-    def arrays(self, n_blades: int) -> dict[str, np.ndarray]:
+    def arrays(self) -> dict[str, np.ndarray]:
         """The history as arrays (time-major)."""
         if not self._rows:
             return self.empty()
@@ -542,6 +542,18 @@ class BladeStrikeSimulator:
         st.energy_removed_by_switches_j = 0.0
         st.max_downward_tip_deflection_m = -math.inf
         st.min_clearance_m = math.inf
+
+    def warm_up(self) -> float:
+        """Load (or JIT-compile) the compiled kernels now, on a throw-away copy; returns seconds.
+
+        The first compiled call of a process costs about 0.2 s with the numba cache (several
+        seconds without): a real-time user calls this at start-up rather than on its first tick.
+        """
+        start = time.perf_counter()
+        if self._compiled is not None:
+            scratch = self.copy()
+            scratch.advance(self.dt_s, RotorInputs(omega_rad_s=scratch.state.omega_rad_s, wind=WindOverDeck(0.0, 0.0)))
+        return time.perf_counter() - start
 
     def copy(self) -> "BladeStrikeSimulator":
         """An independent copy sharing the (immutable) model matrices."""
@@ -900,7 +912,7 @@ class BladeStrikeSimulator:
             "wall_time_s": wall,
             "real_time_factor": simulated / wall if wall > 0 else math.inf,
         }
-        arrays = recorder.arrays(self.n_blades) if recorder is not None else HistoryRecorder.empty()
+        arrays = recorder.arrays() if recorder is not None else HistoryRecorder.empty()
         return SimulationResult(summary, arrays)
 
     def total_energy(self) -> float:
@@ -935,8 +947,8 @@ def predict(simulator: BladeStrikeSimulator, profile: RotorSpeedProfile, inputs:
     st = sim.state
     st.max_downward_tip_deflection_m = -math.inf
     st.min_clearance_m = math.inf
-    sim.roll = ShipRoll(hub_height_m=simulator.roll.hub_height_m)  # live roll: the inputs' angle and rate
     t0 = st.time_s
+    # the inputs' roll angle and rate held (the prescribed ShipRoll is not used; its hub height is)
     sim._advance_profile(np.diff(profile.time_s), profile.omega_rad_s[1:], inputs.wind,
                          (inputs.roll_rad, inputs.roll_rate_rad_s))
     st = sim.state
