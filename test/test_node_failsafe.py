@@ -151,6 +151,7 @@ def test_burst_at_load_rates_keeps_the_advisor_correct(tmp_path):
         for k in driver.enabled:
             driver.enabled[k] = False  # the burst alone feeds the advisor now
         n_adv = len(driver.received["advisory"])
+        before = {ch.name: ch.received for ch in node.core.channels}
         burst = Burst(duration_s=4.0)
         burst.thread.start()
         deadline = time.monotonic() + 60.0
@@ -158,9 +159,13 @@ def test_burst_at_load_rates_keeps_the_advisor_correct(tmp_path):
             executor.spin_once(timeout_sec=0.01)
         burst.thread.join(timeout=10.0)
         assert not burst.thread.is_alive()
-        received = {ch.name: ch.received for ch in node.core.channels}
-        assert all(n > 0 for n in received.values()), received
-        assert received["ship/imu"] <= burst.sent["imu"] and received["wind"] <= burst.sent["wind"]
+        # the counters are cumulative: compare what arrived during the burst with what it sent
+        # (plus at most one queue depth of the driver's samples still in flight when it stopped)
+        grew = {ch.name: ch.received - before[ch.name] for ch in node.core.channels}
+        assert all(n > 0 for n in grew.values()), grew
+        depth = cv.SENSOR_QOS.depth
+        assert grew["ship/imu"] <= burst.sent["imu"] + depth and grew["wind"] <= burst.sent["wind"] + depth, (
+            grew, burst.sent)
         # good samples in order: none rejected (dropped ones are the transport's, counted)
         assert {ch.name: ch.rejected for ch in node.core.channels} == {
             "rotor/state": 0, "ship/imu": 0, "wind": 0}
