@@ -22,7 +22,6 @@ from blade_strike_ros.model.envelope import (
     CaseResult,
     Envelope,
     EnvelopeCase,
-    EnvelopeGrid,
     EnvelopeSetup,
     envelope_from_cases,
     format_progress,

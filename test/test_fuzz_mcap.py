@@ -8,7 +8,6 @@ the replay uses a tiny deterministic stand-in model so hundreds of cases run in 
 
 from __future__ import annotations
 
-import math
 import struct
 import tracemalloc
 from pathlib import Path
@@ -263,3 +262,18 @@ def test_malformed_parameter_and_rotor_files_name_the_field(tmp_path, capsys):
     err_text = capsys.readouterr().err
     assert "caution_margin_m: expected a double in [0, 5], got -0.1" in err_text
     assert err_text.count("\n") == 1
+
+
+def test_corrupt_length_inside_a_record_does_not_allocate_it(good_log, tmp_path):
+    """A string length prefix of 0.8 GB inside the first metadata record (found by the fuzz
+    test): the reader refuses the file without allocating the declared length."""
+    records = _record_offsets(good_log)
+    meta_pos = next(p for p, op in records if op == 0x0C)  # metadata: name string, then a map
+    name_len = struct.unpack_from("<I", good_log, meta_pos + 9)[0]
+    key_len_at = meta_pos + 9 + 4 + name_len + 4  # first map key's u32 length
+    assert struct.unpack_from("<I", good_log, key_len_at)[0] == len("serialized_metadata")
+    data = bytearray(good_log)
+    data[key_len_at + 3] = 51  # top byte: 19 + 51 * 2**24 bytes declared
+    path = tmp_path / "long_key.mcap"
+    path.write_bytes(bytes(data))
+    assert _outcome(path) in ("partial", "refused")

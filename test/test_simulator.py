@@ -12,7 +12,6 @@ from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.environment import KNOT_M_S, GustModel, WindOverDeck
 from blade_strike_ros.model.profiles import (
     RotorSpeedProfile,
-    constant_profile,
     load_profile_csv,
     remaining_profile,
     standard_profile,

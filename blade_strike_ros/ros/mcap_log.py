@@ -598,6 +598,26 @@ def _decompress(chunk: Chunk) -> bytes:
     return data
 
 
+class _CappedReads:
+    """A file whose reads never ask for more than the bytes left in it.
+
+    The mcap stream reader parses a record's fields straight from the file; a corrupt
+    length prefix inside a record (a string or map of 0.8 GB in a 500-byte file) would
+    otherwise make ``read(n)`` allocate ``n`` bytes before finding the file too short.
+    """
+
+    def __init__(self, fh: Any, size: int) -> None:
+        self._fh = fh
+        self._size = size
+
+    def read(self, n: int | None = -1) -> bytes:
+        left = max(self._size - self._fh.tell(), 0)
+        return self._fh.read(left if n is None or n < 0 or n > left else n)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._fh, name)
+
+
 def _records(stream: Any, inner: bool, limit: int) -> Iterator[Any]:
     reader = StreamReader(stream, skip_magic=inner, emit_chunks=True, record_size_limit=limit)
     yield from reader.records
@@ -672,7 +692,7 @@ def read_mcap_log(path: str | os.PathLike[str]) -> McapLog:
             raise LogFileError(f"{p}: not an MCAP file (bad magic {head!r})")
         fh.seek(0)
         try:
-            for rec in _records(fh, inner=False, limit=max(size, 1)):
+            for rec in _records(_CappedReads(fh, size), inner=False, limit=max(size, 1)):
                 if isinstance(rec, Chunk):
                     data = _decompress(rec)
                     r.total += len(data)

@@ -218,9 +218,9 @@ def aero_section(figures_dir: Path) -> str:
     lines += [
         "### Static curves",
         "",
-        f"- Quasi-steady nonlinear model against the Kirchhoff closed form cn = cn_alpha alpha ((1 + sqrt f)/2)^2",
+        "- Quasi-steady nonlinear model against the Kirchhoff closed form cn = cn_alpha alpha ((1 + sqrt f)/2)^2",
         f"  with f from Leishman & Beddoes (1989) eq. 19, -25..25 deg: largest difference in cn {kirchhoff_err:.2e}.",
-        f"- Leishman-Beddoes under slow motion (alpha = 10 - 8 cos wt deg, k = 0.002, M = 0.18) against the static",
+        "- Leishman-Beddoes under slow motion (alpha = 10 - 8 cos wt deg, k = 0.002, M = 0.18) against the static",
         f"  table: largest difference in cl {slow_err:.4f} over 2..18 deg.",
         "",
     ]
