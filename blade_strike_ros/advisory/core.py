@@ -28,7 +28,7 @@ from typing import Any
 from blade_strike_ros import topics
 from blade_strike_ros.advisory.config import AdvisorConfig
 from blade_strike_ros.advisory.decision import Advisory, AdvisoryLevel, decide_advisory
-from blade_strike_ros.advisory.ensemble import EnsembleRequest
+from blade_strike_ros.advisory.ensemble import EnsembleRequest, situation_seed
 from blade_strike_ros.advisory.inputs import (
     InputChannel,
     InvalidSample,
@@ -472,10 +472,12 @@ class AdvisorCore:
     def ensemble_request(self, start_s: float) -> EnsembleRequest:
         """The ensemble (or mean-wind) request for a look-ahead starting at ``start_s``."""
         c = self.config
+        snapshot = self.statistics.snapshot(start_s)
         return EnsembleRequest(
-            statistics=self.statistics.snapshot(start_s), start_time_s=start_s,
+            statistics=snapshot, start_time_s=start_s,
             members=c.ensemble_members,
-            seed=(c.ensemble_seed + self.health.lookaheads_started) % (2**31),
+            # independent draws from situation to situation, repeatable for the same inputs
+            seed=situation_seed(c.ensemble_seed, self.health.lookaheads_started, snapshot),
             criterion_m=self.criterion_m, max_risk=c.max_risk, quantile=c.decision_quantile,
             tail=c.ensemble_tail, spread_inflation=c.ensemble_spread_inflation,
             location_shift=c.location_shift(

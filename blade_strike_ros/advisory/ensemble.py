@@ -121,6 +121,43 @@ class EnsembleRequest:
         return run_ensemble(model, phase, inputs, self)
 
 
+def situation_seed(base: int, index: int, statistics: StatisticsSnapshot) -> int:
+    """Seed of one look-ahead's draws: ``ensemble_seed``, the look-ahead's index and the
+    estimated statistics it draws from, mixed by :class:`numpy.random.SeedSequence`.
+
+    A seed from the index alone (``seed + i``) gives *every* situation whose verdict is read
+    at the same look-ahead (e.g. each skill case's rotor start) the same member noise, so the
+    ensembles' sampling errors are one draw shared by all of them, not independent draws
+    (measured: docs/skill.md). With the statistics mixed in, different situations draw
+    independently, while the same inputs (a replayed log) still give the same members.
+
+    Parameters
+    ----------
+    base
+        ``ensemble_seed`` (>= 0).
+    index
+        Number of look-aheads started before this one (>= 0).
+    statistics
+        The estimates the members are drawn from (their float bits are the entropy).
+
+    Returns
+    -------
+    int
+        A seed in [0, 2^31).
+    """
+    words = [int(base), int(index)]
+    values: list[float] = []
+    if statistics.wind is not None:
+        w = statistics.wind
+        values += [*w.mean_m_s, *w.sigma_m_s, w.time_scale_s, w.span_s]
+    if statistics.roll is not None:
+        r = statistics.roll
+        values += [r.amplitude_rad, r.period_s, r.phase_rad, r.t_ref_s]
+    for v in np.asarray(values, dtype="<f8").view("<u4"):
+        words.append(int(v))
+    return int(np.random.SeedSequence(words).generate_state(1)[0]) % (2**31)
+
+
 def probability_below(k: int, n: int) -> float:
     """Jeffreys-smoothed estimate of P(below criterion) from k of n members."""
     return counting_probability(k, n)

@@ -209,7 +209,7 @@ def _config(members: int | None = None) -> Any:
 STUDY_MEMBERS = 12
 STUDY_CACHE = "docs/data/skill_cases_n12.jsonl"
 #: Bump when the study itself changes in a way that changes the results.
-SKILL_VERSION = 2
+SKILL_VERSION = 3
 #: Advisor settings that only decide on the members (the report re-decides every case from
 #: the stored member clearances with the current values, so they are not in the fingerprint).
 DECISION_FIELDS = ("max_risk", "decision_quantile", "ensemble_tail", "ensemble_spread_inflation",
