@@ -158,14 +158,23 @@ def test_tail_estimators_closed_forms():
 def test_member_winds_follow_the_estimated_statistics():
     h = generate_wind_history(STATS, 120.0, 11, dt_s=0.1)
     est = estimate_wind(h.time_s, h.air_velocity_m_s)
-    w = member_winds(est, 400, 40.0, np.random.default_rng(0))
+    from blade_strike_ros.advisory.ensemble import member_draws
+
+    draws = member_draws(est, 400, 40.0, np.random.default_rng(0))
+    w = draws.winds
     assert w.shape == (400, 401, 3)
     assert np.all(w[0] == np.asarray(est.mean_m_s))  # member 0: the mean, held
+    assert np.array_equal(w, member_winds(est, 400, 40.0, np.random.default_rng(0)))  # same seed
     rnd = w[1:]
-    # stationary: the ensemble mean and spread equal the estimates (+ parameter uncertainty)
-    assert rnd[:, :, 1].mean() == pytest.approx(est.mean_m_s[1], abs=0.2)
-    expected_var = est.sigma_m_s[1] ** 2 + est.sigma_stderr_m_s[1] ** 2 + est.mean_stderr_m_s[1] ** 2
+    # stationary: the ensemble mean and spread are those of the drawn parameters (the
+    # members' sigma^2 plus the spread of their means)
+    assert rnd[:, :, 1].mean() == pytest.approx(est.mean_m_s[1], abs=0.25)
+    expected_var = np.mean(draws.sigmas[:, 1] ** 2) + np.var(draws.means[:, 1])
     assert rnd[:, 200, 1].var() == pytest.approx(expected_var, rel=0.25)
+    # the parameters vary from member to member (the posterior), around the estimates
+    assert np.median(draws.sigmas[:, 1]) == pytest.approx(est.sigma_m_s[1], rel=0.1)
+    assert np.median(draws.time_scales_s[:, 1]) == pytest.approx(est.time_scale_s, rel=0.25)
+    assert draws.time_scales_s.std() > 0.0
     # exponential autocorrelation with the estimated time scale, across members
     d = rnd[:, :, 1] - rnd[:, :, 1].mean(axis=1, keepdims=True)
     lag = round(est.time_scale_s / 0.1)
@@ -418,8 +427,8 @@ def test_branch_winds_continue_each_member_from_the_split():
     assert np.array_equal(cont[:, :, :k0 + 1], np.broadcast_to(draws.winds[1:, None, :k0 + 1], cont[:, :, :k0 + 1].shape))
     m, s = draws.means[0, 1], draws.sigmas[0, 1]
     u0 = (draws.winds[1, k0, 1] - m) / s
-    lag = round(draws.time_scale_s / 0.1)
-    a = math.exp(-1.0)
+    lag = round(draws.time_scales_s[0, 1] / 0.1)
+    a = math.exp(-lag * 0.1 / draws.time_scales_s[0, 1])
     after = cont[0, :, k0 + lag, 1]
     # conditional mean and spread of a Gauss-Markov process one time scale after the split
     assert after.mean() == pytest.approx(m + s * a * u0, abs=4 * s / math.sqrt(4000))
@@ -535,3 +544,112 @@ def test_the_time_budget_counts_the_branch_runs(monkeypatch):
     p = run_ensemble(SlowBranchModel(clock), RotorPhase.AT_SPEED, inputs, req)
     assert p.ensemble.members == 4 and p.ensemble.requested == 8
     assert clock.now == pytest.approx(0.26)  # 1 + 3 x 4 runs of 20 ms, within the budget
+
+
+def _ou(rng, n, dt, time_scale, sigma, mean):
+    """Exact discrete Gauss-Markov samples (stationary start)."""
+    from scipy.signal import lfilter
+
+    a = math.exp(-dt / time_scale)
+    xi = rng.standard_normal(n)
+    xi[1:] *= math.sqrt(1.0 - a * a)
+    return mean + sigma * lfilter([1.0], [1.0, -a], xi)
+
+
+def test_lag1_bias_correction_and_time_scale_against_known_statistics():
+    """Kendall (1954) / Marriott and Pope (1954): with the mean unknown the least-squares lag-1
+    coefficient of n pairs is low by (1 + 3 phi) / n; corrected, it is unbiased (Monte Carlo,
+    600 records of 20 s at 10 Hz, T = 2 s: phi = 0.9512), and the time scale estimate has its
+    median near 2 s (the former 1/e-lag estimate: ~1.7 s)."""
+    from blade_strike_ros.advisory.statistics import _lag1, _time_scale, kendall_corrected
+
+    rng = np.random.default_rng(4)
+    phi = math.exp(-0.1 / 2.0)
+    raw, corr, tau = [], [], []
+    for _ in range(600):
+        x = [_ou(rng, 201, 0.1, 2.0, 3.0, 20.0) for _ in range(2)]
+        p, n = _lag1(x)
+        raw.append(p)
+        corr.append(kendall_corrected(p, n))
+        tau.append(_time_scale(x, 0.1))
+    se = np.std(raw) / math.sqrt(600)
+    assert np.mean(raw) == pytest.approx(phi - (1 + 3 * phi) / 200, abs=4 * se)
+    assert np.mean(raw) < phi - 5 * se  # really biased
+    assert np.mean(corr) == pytest.approx(phi, abs=4 * se)
+    assert 1.8 < np.median(tau) < 2.6
+    assert np.quantile(tau, 0.1) > 1.2
+
+
+@pytest.mark.parametrize("span_s", [20.0, 120.0])
+def test_gauss_markov_posterior_covers_the_true_parameters(span_s):
+    """The posterior the members draw from, against synthetic Gauss-Markov records of known
+    mean 15 m/s, sigma 2 m/s, T = 2 s: its 90 % intervals hold the true values in about 90 %
+    of the records (binomial sd of 300 records: 1.7 %), at 20 s and 120 s of history, and its
+    spread of the mean shrinks with the window."""
+    from blade_strike_ros.advisory.statistics import fit_gauss_markov
+
+    rng = np.random.default_rng(int(span_s))
+    n = round(span_s / 0.1) + 1
+    hits = {"mean": 0, "sigma": 0, "T": 0}
+    spread = []
+    for _ in range(300):
+        post = fit_gauss_markov(_ou(rng, n, 0.1, 2.0, 2.0, 15.0), 0.1)
+        assert post is not None
+        m, s, t = post.draw(rng, 400)
+        for key, draws, true in (("mean", m, 15.0), ("sigma", s, 2.0), ("T", t, 2.0)):
+            lo, hi = np.quantile(draws, [0.05, 0.95])
+            hits[key] += int(lo < true < hi)
+        spread.append(np.std(m))
+    assert 0.85 <= hits["mean"] / 300 <= 0.96
+    assert 0.82 <= hits["sigma"] / 300 <= 0.96
+    assert 0.82 <= hits["T"] / 300 <= 0.96
+    # the exact sd of a window mean: sigma sqrt(2 T / S (1 - T / S (1 - e^-S/T))) (Bartlett)
+    exact = 2.0 * math.sqrt(4.0 / span_s * (1 - 2.0 / span_s * (1 - math.exp(-span_s / 2.0))))
+    assert np.median(spread) > 0.9 * exact
+    if span_s > 100:
+        assert np.median(spread) == pytest.approx(exact, rel=0.2)
+
+
+def test_the_same_seed_gives_the_same_members_and_member_0_is_the_mean():
+    from blade_strike_ros.advisory.ensemble import member_parameters
+
+    h = generate_wind_history(STATS, 20.0, 5, dt_s=0.1)
+    est = estimate_wind(h.time_s, h.air_velocity_m_s)
+    assert est.posterior is not None and all(p is not None for p in est.posterior)
+    a = member_winds(est, 6, 30.0, np.random.default_rng(3))
+    b = member_winds(est, 6, 30.0, np.random.default_rng(3))
+    assert np.array_equal(a, b)
+    assert np.all(a[0] == np.asarray(est.mean_m_s))
+    assert not np.array_equal(a, member_winds(est, 6, 30.0, np.random.default_rng(4)))
+    m1, s1, t1 = member_parameters(est, 5, np.random.default_rng(9))
+    m2, s2, t2 = member_parameters(est, 5, np.random.default_rng(9))
+    assert np.array_equal(m1, m2) and np.array_equal(s1, s2) and np.array_equal(t1, t2)
+    # no posterior (an estimate made elsewhere): the point estimates' standard errors
+    plain = replace(est, posterior=None)
+    m, s, t = member_parameters(plain, 2000, np.random.default_rng(0))
+    assert np.all(t == est.time_scale_s)
+    assert m[:, 1].std() == pytest.approx(est.mean_stderr_m_s[1], rel=0.1)
+
+
+def test_steady_wind_members_are_the_mean():
+    t = np.arange(0.0, 30.0, 0.1)
+    e = estimate_wind(t, np.tile([1.0, 15.0, 0.0], (t.size, 1)))
+    assert e.posterior == (None, None, None)
+    w = member_winds(e, 4, 10.0, np.random.default_rng(0))
+    assert np.allclose(w, np.array([1.0, 15.0, 0.0]))
+
+
+def test_situation_seed_is_repeatable_and_differs_between_situations():
+    from blade_strike_ros.advisory.ensemble import situation_seed
+
+    def snap(seed):
+        h = generate_wind_history(STATS, 20.0, seed, dt_s=0.1)
+        return StatisticsSnapshot(20.0, estimate_wind(h.time_s, h.air_velocity_m_s), None)
+
+    a, b = snap(1), snap(2)
+    assert situation_seed(0, 1, a) == situation_seed(0, 1, snap(1))  # a replayed log
+    seeds = {situation_seed(0, 1, a), situation_seed(0, 1, b), situation_seed(0, 2, a),
+             situation_seed(1, 1, a)}
+    assert len(seeds) == 4
+    assert all(0 <= s < 2**31 for s in seeds)
+    assert situation_seed(0, 0, StatisticsSnapshot(0.0, None, None)) >= 0

@@ -6,9 +6,13 @@ Each member runs the rest of the current phase from a copy of the live model sta
   from the estimated statistics with the documented turbulence model of
   :mod:`blade_strike_ros.model.turbulence` (first-order Gauss-Markov per ship axis,
   exponential autocorrelation with time scale T, exact discretisation). Parameter
-  uncertainty is carried into the members: each draws its own mean from
-  ``N(m, se_m)`` and its own sigma from ``N(sigma, se_sigma)`` (:mod:`.statistics`), so the
-  spread shrinks as the window fills and the advice sharpens;
+  uncertainty is carried into the members: each draws its own mean, sigma and time scale
+  per axis from the window's posterior (:class:`~.statistics.GaussMarkovPosterior`: a
+  predictive distribution that integrates the parameters' uncertainty), so the spread
+  shrinks as the window fills and the advice sharpens;
+- **seed**: :func:`situation_seed` (``ensemble_seed``, the look-ahead's index and the
+  estimated statistics), so different situations draw independently and a replayed log
+  draws the same members;
 - **roll**: continues as the fitted sinusoid (eqs. 8-9, roll-rate wind at the model's hub
   height). While the fit is certain each member draws amplitude, period and phase within
   their standard errors (the phase error grows with the extrapolation); while it is
@@ -174,9 +178,10 @@ def member_winds(wind: WindEstimate, members: int, horizon_s: float,
                  rng: np.random.Generator) -> np.ndarray:
     """Wind histories of the members, (members, n, 3) ship frame [m/s]; member 0 the mean.
 
-    Random members: mean ``~ N(m, se_m)`` and sigma ``~ N(sigma, se_sigma)`` (clipped at 0)
-    per member and axis, then a stationary Gauss-Markov history of time scale T
-    (:mod:`blade_strike_ros.model.turbulence`, exact recursion ``a = exp(-dt/T)``).
+    Random members (:func:`member_draws`): each draws its own mean, sigma and time scale per
+    axis from the window's posterior (:class:`~.statistics.GaussMarkovPosterior`), then a
+    stationary Gauss-Markov history with them (:mod:`blade_strike_ros.model.turbulence`,
+    exact recursion ``a = exp(-dt/T)``).
     """
     return member_draws(wind, members, horizon_s, rng).winds
 
@@ -191,44 +196,74 @@ class MemberDraws:
         (members, n, 3) ship-frame wind [m/s], member 0 the mean.
     unit
         (members - 1, n, 3) unit-variance Gauss-Markov histories of the random members.
-    means, sigmas
-        (members - 1, 3) each random member's drawn mean and sigma [m/s].
-    time_scale_s
-        Gauss-Markov time scale T [s].
+    means, sigmas, time_scales_s
+        (members - 1, 3) each random member's drawn mean [m/s], sigma [m/s] and time scale
+        T [s] per axis.
     """
 
     winds: np.ndarray
     unit: np.ndarray
     means: np.ndarray
     sigmas: np.ndarray
-    time_scale_s: float
+    time_scales_s: np.ndarray
+
+
+def member_parameters(wind: WindEstimate, n_random: int,
+                      rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each random member's (mean, sigma, T) per axis, each (n_random, 3).
+
+    With the window's posterior (:attr:`WindEstimate.posterior`): draws from it, so the
+    members' spread holds the uncertainty of the parameters (a predictive distribution
+    that integrates it: the mean's error grows with T and shrinks with the window, sigma's
+    and T's errors likewise). An axis without one (no turbulence) keeps its estimated mean,
+    sigma 0. Without a posterior (an estimate made elsewhere): mean ~ N(m, se_m), sigma ~
+    N(sigma, se_sigma) clipped at 0, T the point estimate.
+    """
+    mean = np.asarray(wind.mean_m_s, dtype=float)
+    scale = float(np.clip(wind.time_scale_s, 0.05, 600.0))
+    means = np.empty((n_random, 3))
+    sigmas = np.empty((n_random, 3))
+    scales = np.full((n_random, 3), scale)
+    if wind.posterior is None:
+        means[:] = mean + np.asarray(wind.mean_stderr_m_s) * rng.standard_normal((n_random, 3))
+        sigmas[:] = np.clip(np.asarray(wind.sigma_m_s)
+                            + np.asarray(wind.sigma_stderr_m_s) * rng.standard_normal((n_random, 3)),
+                            0.0, None)
+        return means, sigmas, scales
+    for axis, post in enumerate(wind.posterior):
+        if post is None:
+            means[:, axis], sigmas[:, axis] = mean[axis], 0.0
+            continue
+        means[:, axis], sigmas[:, axis], scales[:, axis] = post.draw(rng, n_random)
+    return means, sigmas, scales
 
 
 def member_draws(wind: WindEstimate, members: int, horizon_s: float,
                  rng: np.random.Generator) -> MemberDraws:
     """:func:`member_winds` with what they were drawn from (:class:`MemberDraws`)."""
-    from blade_strike_ros.model.turbulence import (
-        TurbulenceStatistics,
-        generate_ensemble,
-    )
+    from scipy.signal import lfilter
 
     mean = np.asarray(wind.mean_m_s)
     n_random = members - 1
     times_n = math.ceil(horizon_s / WIND_DT_S - 1e-9) + 1
     out = np.empty((members, times_n, 3))
     out[0] = mean
-    scale = float(np.clip(wind.time_scale_s, 0.05, 600.0))
     if n_random <= 0:
-        return MemberDraws(out, np.empty((0, times_n, 3)), np.empty((0, 3)), np.empty((0, 3)), scale)
-    unit = TurbulenceStatistics((0.0, 0.0, 0.0), (1.0, 1.0, 1.0), time_scale_s=scale)
-    ens = generate_ensemble(unit, horizon_s, n_random, rng, dt_s=WIND_DT_S, include_mean=False)
-    u = np.asarray(ens.velocity_m_s)[:, :times_n, :]  # unit-variance Gauss-Markov
-    means = mean + np.asarray(wind.mean_stderr_m_s) * rng.standard_normal((n_random, 3))
-    sigmas = np.clip(np.asarray(wind.sigma_m_s)
-                     + np.asarray(wind.sigma_stderr_m_s) * rng.standard_normal((n_random, 3)),
-                     0.0, None)
+        empty = np.empty((0, 3))
+        return MemberDraws(out, np.empty((0, times_n, 3)), empty, empty, empty)
+    means, sigmas, scales = member_parameters(wind, n_random, rng)
+    # unit-variance stationary Gauss-Markov per member and axis, each with its own T (the
+    # exact recursion of model/turbulence.py: u_0 ~ N(0, 1), u_k = a u_{k-1} + sqrt(1-a^2) xi)
+    noise = rng.standard_normal((n_random, 3, times_n))
+    u = np.empty((n_random, times_n, 3))
+    for j in range(n_random):
+        for axis in range(3):
+            a = math.exp(-WIND_DT_S / float(scales[j, axis]))
+            xi = noise[j, axis].copy()
+            xi[1:] *= math.sqrt(max(0.0, 1.0 - a * a))
+            u[j, :, axis] = lfilter([1.0], [1.0, -a], xi)
     out[1:] = means[:, None, :] + sigmas[:, None, :] * u
-    return MemberDraws(out, u, means, sigmas, scale)
+    return MemberDraws(out, u, means, sigmas, scales)
 
 
 def branch_winds(draws: MemberDraws, split_time_s: float, branches: int,
@@ -237,8 +272,9 @@ def branch_winds(draws: MemberDraws, split_time_s: float, branches: int,
 
     Each continuation equals its member's history up to the last wind sample at or before
     the split, then continues the member's unit Gauss-Markov process from there with fresh
-    innovations (exact recursion ``u_{k+1} = a u_k + sqrt(1 - a^2) xi``, ``a = exp(-dt/T)``)
-    and the member's own drawn mean and sigma: a draw of the member's future given its past.
+    innovations (exact recursion ``u_{k+1} = a u_k + sqrt(1 - a^2) xi``, ``a = exp(-dt/T)``
+    with the member's own T per axis) and the member's own drawn mean and sigma: a draw of
+    the member's future given its past.
 
     Returns
     -------
@@ -248,8 +284,8 @@ def branch_winds(draws: MemberDraws, split_time_s: float, branches: int,
     u = draws.unit
     n_random, n, _ = u.shape
     k0 = int(np.clip(math.floor(split_time_s / WIND_DT_S + 1e-9), 0, n - 1))
-    a = math.exp(-WIND_DT_S / draws.time_scale_s)
-    b = math.sqrt(max(1.0 - a * a, 0.0))
+    a = np.exp(-WIND_DT_S / draws.time_scales_s)[:, None, :]  # (members - 1, 1, 3)
+    b = np.sqrt(np.clip(1.0 - a * a, 0.0, None))
     cont = np.empty((n_random, branches, n, 3))
     cont[:, :, :k0 + 1] = u[:, None, :k0 + 1]
     xi = rng.standard_normal((n_random, branches, n - k0 - 1, 3))

@@ -18,9 +18,26 @@ first-order Gauss-Markov model of :mod:`blade_strike_ros.model.turbulence` in mi
   window and T = 2 s, ``E[s^2] = 0.82 sigma^2``: an ensemble drawn from the raw ``s`` is
   ~10 % too calm), so ``sigma_i = s_i / sqrt(E[s^2] / sigma^2)`` (:func:`variance_bias`);
   its standard error is ``sigma / sqrt(2 N_eff)``, ``N_eff = S / 2T``;
-- the time scale T: the lag at which the variance-weighted autocorrelation of the horizontal
-  components falls to 1/e, corrected for the bias of the mean-removed autocorrelation of a
-  finite record, ``E[rho_hat] ~ (rho - 2T/S) / (1 - 2T/S)`` (Bartlett 1946), iterated;
+- the time scale T from the lag-1 autocorrelation ``phi = exp(-dt/T)`` of the horizontal
+  components on a uniform grid: the least-squares AR(1) coefficient with the mean unknown
+  (the Gauss-Markov process sampled every dt is exactly an AR(1); Box, Jenkins and Reinsel,
+  *Time Series Analysis*, ch. 7), corrected for its small-sample bias
+  ``E[phi_hat] - phi ~ -(1 + 3 phi) / n`` (Kendall 1954; Marriott and Pope 1954). The
+  uncorrected estimate of a 20-s window of T = 2 s has a median of 1.5 s; corrected, the
+  median is 2.3 s and the spread is lower than that of the earlier 1/e lag of the
+  autocorrelation (median 1.8 s, q10-q90 1.0-4.4 s against 1.4-4.5 s; 60 s: 1.4-2.9 against
+  1.6-2.8 s; measured on synthetic records, docs/skill.md);
+- a **posterior of (mean, sigma, T) per axis** (:class:`GaussMarkovPosterior`) from which
+  the ensemble draws each member's parameters, so the members carry the parameter
+  uncertainty of a short window (a predictive distribution that integrates it): phi from
+  the AR(1) regression's posterior under the flat prior (Zellner 1971, ch. 7: a Student-t
+  about the estimate, here centred on the bias-corrected one), restricted to the time-scale
+  bounds; the innovation variance from its scaled inverse chi-square; sigma^2 = innovation
+  variance / (1 - phi^2); the mean, given phi and sigma, normal about the window mean with
+  the exact variance of the mean of n correlated samples (Bartlett 1946, as below). Checked
+  on synthetic Gauss-Markov records of known mean, sigma and T (test): the 90 % posterior
+  intervals of the mean hold the true mean in 92 / 91 / 90 % of 20 / 60 / 120-s windows (the
+  fixed standard error of the point estimates: 80 % for 20 s, with the 1/e-lag T);
 - the direction spread: circular standard deviation ``sqrt(-2 ln R)`` of the instantaneous
   horizontal direction (published; the ensemble uses the per-axis sigma).
 
@@ -75,6 +92,10 @@ class WindEstimate:
         Integral time scale T [s] (``FALLBACK_TIME_SCALE_S`` when sigma is ~0).
     direction_spread_rad
         Circular standard deviation of the instantaneous horizontal direction [rad].
+    posterior
+        Per axis the :class:`GaussMarkovPosterior` the ensemble draws its members'
+        parameters from (``None`` for an axis without turbulence; ``None`` altogether: the
+        members draw about the point estimates).
     """
 
     samples: int
@@ -85,6 +106,8 @@ class WindEstimate:
     sigma_stderr_m_s: tuple[float, float, float]
     time_scale_s: float
     direction_spread_rad: float
+    posterior: tuple[GaussMarkovPosterior | None, GaussMarkovPosterior | None,
+                     GaussMarkovPosterior | None] | None = None
 
     @property
     def mean_speed_m_s(self) -> float:
@@ -173,9 +196,13 @@ def estimate_wind(t_s: np.ndarray, v_m_s: np.ndarray) -> WindEstimate:
         raise ValueError("wind statistics: need at least 10 samples over 1 s")
     span = float(t[-1] - t[0])
     mean = v.mean(axis=0)
-    # time scale from the horizontal components on a uniform grid
-    grid = np.arange(t[0], t[-1] + 1e-9, WIND_GRID_S)
-    tau = _time_scale(grid, [np.interp(grid, t, v[:, i]) for i in (0, 1)], span)
+    # time scale and posterior from the components on a uniform grid (no finer than the
+    # samples: interpolating between sparse samples would fake a smooth signal)
+    dt_grid = max(WIND_GRID_S, float(np.median(np.diff(t))))
+    grid = np.arange(t[0], t[-1] + 1e-9, dt_grid)
+    on_grid = [np.interp(grid, t, v[:, i]) for i in range(3)]
+    posterior = tuple(fit_gauss_markov(x, dt_grid) for x in on_grid)
+    tau = _time_scale(on_grid[:2], dt_grid)
     sigma = v.std(axis=0, ddof=1) / math.sqrt(variance_bias(t.size, span / (t.size - 1), tau))
     n_eff = max(1.0, span / (2.0 * tau))
     mean_se = sigma / math.sqrt(n_eff)
@@ -189,7 +216,7 @@ def estimate_wind(t_s: np.ndarray, v_m_s: np.ndarray) -> WindEstimate:
     else:
         spread = math.pi
     return WindEstimate(int(t.size), span, _t3(mean), _t3(mean_se), _t3(sigma), _t3(sigma_se),
-                        tau, spread)
+                        tau, spread, posterior)  # type: ignore[arg-type]
 
 
 #: Smallest finite-record variance ratio corrected for (a record shorter than ~2 T says
@@ -230,36 +257,132 @@ def _t3(a: np.ndarray) -> tuple[float, float, float]:
     return float(a[0]), float(a[1]), float(a[2])
 
 
-def _time_scale(grid: np.ndarray, series: list[np.ndarray], span_s: float) -> float:
-    """1/e lag of the variance-weighted autocorrelation, finite-record bias corrected."""
-    n = grid.size
-    acov = np.zeros(n)
-    total_var = 0.0
+def _lag1(series: list[np.ndarray]) -> tuple[float, int] | None:
+    """Pooled least-squares lag-1 coefficient of mean-removed series (each its own mean)
+    and the number of pairs per series; ``None`` when they do not vary.
+    """
+    num = den = 0.0
     for x in series:
-        d = x - x.mean()
-        var = float(d @ d) / n
-        if var <= 1e-10:
-            continue
-        f = np.fft.rfft(d, 2 * n)
-        acov += np.fft.irfft(f * np.conj(f))[:n] / n
-        total_var += var
-    if total_var <= 1e-8:
+        y0, y1 = x[:-1] - x[:-1].mean(), x[1:] - x[1:].mean()
+        num += float(y0 @ y1)
+        den += float(y0 @ y0)
+    if den <= 1e-10 * max(1, series[0].size):
+        return None
+    return num / den, series[0].size - 1
+
+
+def kendall_corrected(phi: float, pairs: int) -> float:
+    """Lag-1 autocorrelation estimate corrected for its small-sample bias with the mean
+    unknown, ``phi_hat + (1 + 3 phi_hat) / n`` (Kendall 1954; Marriott and Pope 1954).
+
+    Parameters
+    ----------
+    phi
+        Least-squares lag-1 coefficient.
+    pairs
+        Number of lag-1 pairs n (>= 1).
+    """
+    return phi + (1.0 + 3.0 * phi) / max(int(pairs), 1)
+
+
+def _phi_bounds(dt_s: float) -> tuple[float, float]:
+    return (math.exp(-dt_s / TIME_SCALE_BOUNDS_S[0]), math.exp(-dt_s / TIME_SCALE_BOUNDS_S[1]))
+
+
+def _time_scale(series: list[np.ndarray], dt_s: float) -> float:
+    """T = -dt / ln(phi) of the pooled, bias-corrected lag-1 coefficient (module doc)."""
+    fit = _lag1(series)
+    if fit is None:
         return FALLBACK_TIME_SCALE_S
-    rho = acov / acov[0]
-    lags = WIND_GRID_S * np.arange(n)
-    tau = FALLBACK_TIME_SCALE_S
-    bias = 0.0
-    for _ in range(4):
-        level = (math.exp(-1.0) - bias) / (1.0 - bias)
-        below = np.nonzero(rho < level)[0]
-        if below.size == 0 or below[0] == 0:
-            break
-        k = int(below[0])
-        # linear interpolation of the crossing between lags k-1 and k
-        frac = (rho[k - 1] - level) / max(rho[k - 1] - rho[k], 1e-12)
-        tau = float(lags[k - 1] + frac * WIND_GRID_S)
-        bias = min(0.5, 2.0 * tau / span_s)
-    return float(np.clip(tau, *TIME_SCALE_BOUNDS_S))
+    phi = float(np.clip(kendall_corrected(*fit), *_phi_bounds(dt_s)))
+    return float(np.clip(-dt_s / math.log(phi), *TIME_SCALE_BOUNDS_S))
+
+
+@dataclass(frozen=True)
+class GaussMarkovPosterior:
+    """Posterior of the Gauss-Markov parameters (mean, sigma, T) of one wind axis, from the
+    AR(1) regression ``x_{k+1} = c + phi x_k + e`` of a window sampled every ``dt_s``
+    (module doc).
+
+    Attributes
+    ----------
+    dt_s
+        Grid interval [s].
+    samples
+        Samples n on the grid.
+    window_mean
+        Mean of the window [m/s].
+    phi
+        Bias-corrected lag-1 coefficient (the centre of the phi posterior).
+    phi_scale
+        ``(X'X)^-1`` element of phi (the posterior variance of phi is it times the
+        innovation variance).
+    innovation_var, dof
+        Residual variance of the regression [m^2/s^2] and its degrees of freedom.
+    """
+
+    dt_s: float
+    samples: int
+    window_mean: float
+    phi: float
+    phi_scale: float
+    innovation_var: float
+    dof: int
+
+    def draw(self, rng: np.random.Generator, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``size`` draws of (mean [m/s], sigma [m/s], T [s]) (module doc).
+
+        phi is drawn by rejection inside the time-scale bounds (the flat prior restricted
+        to them); after 100 rounds any remaining draw takes the clipped centre.
+        """
+        lo, hi = _phi_bounds(self.dt_s)
+        phi = np.empty(size)
+        var = np.empty(size)
+        need: np.ndarray = np.arange(size)
+        for _ in range(100):
+            if need.size == 0:
+                break
+            v = self.dof * self.innovation_var / rng.chisquare(self.dof, need.size)
+            p = self.phi + np.sqrt(v * self.phi_scale) * rng.standard_normal(need.size)
+            ok = (p > lo) & (p < hi)
+            phi[need[ok]], var[need[ok]] = p[ok], v[ok]
+            need = need[~ok]
+        if need.size:
+            phi[need], var[need] = float(np.clip(self.phi, lo, hi)), self.innovation_var
+        sigma = np.sqrt(var / (1.0 - phi * phi))
+        n = self.samples
+        k = np.arange(1, n)
+        # Var(xbar) / sigma^2 of n samples with lag correlation phi^k (Bartlett 1946)
+        ratio = (n + 2.0 * ((n - k)[None, :] * phi[:, None] ** k[None, :]).sum(axis=1)) / n**2
+        mean = self.window_mean + sigma * np.sqrt(ratio) * rng.standard_normal(size)
+        return mean, sigma, -self.dt_s / np.log(phi)
+
+
+def fit_gauss_markov(x: np.ndarray, dt_s: float) -> GaussMarkovPosterior | None:
+    """:class:`GaussMarkovPosterior` of one axis sampled every ``dt_s`` (``None`` when the
+    window has fewer than 10 samples or does not vary: no turbulence to draw).
+    """
+    x = np.asarray(x, dtype=float)
+    if x.size < 10:
+        return None
+    fit = _lag1([x])
+    if fit is None:
+        return None
+    design = np.column_stack([np.ones(x.size - 1), x[:-1]])
+    gram = design.T @ design
+    try:
+        inv = np.linalg.inv(gram)
+    except np.linalg.LinAlgError:
+        return None
+    coef = inv @ (design.T @ x[1:])
+    resid = x[1:] - design @ coef
+    dof = x.size - 3
+    s2 = float(resid @ resid) / dof
+    if not (s2 > 0.0 and math.isfinite(s2)):
+        return None
+    return GaussMarkovPosterior(dt_s=float(dt_s), samples=int(x.size), window_mean=float(x.mean()),
+                                phi=kendall_corrected(float(coef[1]), x.size - 1),
+                                phi_scale=float(inv[1, 1]), innovation_var=s2, dof=int(dof))
 
 
 def fit_roll(t_s: np.ndarray, roll_rad: np.ndarray) -> RollEstimate:
