@@ -26,6 +26,7 @@ advisor:
     lookahead_in_process: true         # read-only; look-ahead in a worker process (else a thread)
     lookahead_mode: ensemble           # ensemble | mean-wind | single-sample (held last samples, no history)
     ensemble_members: 6                # members N of the ensemble look-ahead, member 0 = mean wind [2, 256]
+    ensemble_parameter_draws: point    # point (mean, sigma about the estimates, T held) | posterior (mean, sigma, T per axis from the window's posterior; docs/skill.md)
     max_risk: 0.1                      # GO only if P(clearance < criterion) <= this [0, 0.5]
     decision_quantile: 0.1             # quantile of the members' minimum clearance decided on and published [0, 0.5]
     ensemble_tail: student-t           # student-t (predictive t of the member minima) | count ((k + 1/2) / (N + 1), empirical quantile)
@@ -37,7 +38,7 @@ advisor:
     droop_extension_guard_rev: 0.0     # > 0: a member whose droop stop waited longer than this many revolutions at Omega_DS counts as a possible strike; 0 = off (docs/skill.md) [0, 20]
     min_history_s: 20.0                # wind + roll history before any GO [5, 600] s (earlier: only a mean-wind NO-GO)
     statistics_window_s: 120.0         # sliding window of the wind/roll statistics [10, 3600] s
-    ensemble_seed: 0                   # seed of the ensemble draws (look-ahead i: seed + i) [0, 2147483647]
+    ensemble_seed: 0                   # seed of the ensemble draws, mixed with the look-ahead index and the estimates [0, 2147483647]
     frame_id: rotor_hub                # frame of blade_strike/blade_markers
     record_path: ""                    # NAME.mcap: one MCAP file; a path without .mcap: a rosbag2 directory (metadata.yaml); empty = off
     envelope_file: config/envelopes/baseline.csv  # read-only; envelope on blade_strike/envelope_image; "" = no image

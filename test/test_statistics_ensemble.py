@@ -160,11 +160,15 @@ def test_member_winds_follow_the_estimated_statistics():
     est = estimate_wind(h.time_s, h.air_velocity_m_s)
     from blade_strike_ros.advisory.ensemble import member_draws
 
-    draws = member_draws(est, 400, 40.0, np.random.default_rng(0))
+    point = member_draws(est, 400, 40.0, np.random.default_rng(0))
+    assert np.all(point.time_scales_s == est.time_scale_s)  # the default: T held
+    assert point.means[:, 1].std() == pytest.approx(est.mean_stderr_m_s[1], rel=0.15)
+    assert point.sigmas[:, 1].std() == pytest.approx(est.sigma_stderr_m_s[1], rel=0.15)
+    draws = member_draws(est, 400, 40.0, np.random.default_rng(0), posterior=True)
     w = draws.winds
     assert w.shape == (400, 401, 3)
     assert np.all(w[0] == np.asarray(est.mean_m_s))  # member 0: the mean, held
-    assert np.array_equal(w, member_winds(est, 400, 40.0, np.random.default_rng(0)))  # same seed
+    assert np.array_equal(w, member_winds(est, 400, 40.0, np.random.default_rng(0), posterior=True))
     rnd = w[1:]
     # stationary: the ensemble mean and spread are those of the drawn parameters (the
     # members' sigma^2 plus the spread of their means)
@@ -616,27 +620,32 @@ def test_the_same_seed_gives_the_same_members_and_member_0_is_the_mean():
     h = generate_wind_history(STATS, 20.0, 5, dt_s=0.1)
     est = estimate_wind(h.time_s, h.air_velocity_m_s)
     assert est.posterior is not None and all(p is not None for p in est.posterior)
-    a = member_winds(est, 6, 30.0, np.random.default_rng(3))
-    b = member_winds(est, 6, 30.0, np.random.default_rng(3))
-    assert np.array_equal(a, b)
-    assert np.all(a[0] == np.asarray(est.mean_m_s))
-    assert not np.array_equal(a, member_winds(est, 6, 30.0, np.random.default_rng(4)))
-    m1, s1, t1 = member_parameters(est, 5, np.random.default_rng(9))
-    m2, s2, t2 = member_parameters(est, 5, np.random.default_rng(9))
-    assert np.array_equal(m1, m2) and np.array_equal(s1, s2) and np.array_equal(t1, t2)
-    # no posterior (an estimate made elsewhere): the point estimates' standard errors
+    for posterior in (False, True):
+        a = member_winds(est, 6, 30.0, np.random.default_rng(3), posterior)
+        b = member_winds(est, 6, 30.0, np.random.default_rng(3), posterior)
+        assert np.array_equal(a, b)
+        assert np.all(a[0] == np.asarray(est.mean_m_s))
+        assert not np.array_equal(a, member_winds(est, 6, 30.0, np.random.default_rng(4), posterior))
+        m1, s1, t1 = member_parameters(est, 5, np.random.default_rng(9), posterior)
+        m2, s2, t2 = member_parameters(est, 5, np.random.default_rng(9), posterior)
+        assert np.array_equal(m1, m2) and np.array_equal(s1, s2) and np.array_equal(t1, t2)
+    # posterior asked for, none there (an estimate made elsewhere): the point draws
     plain = replace(est, posterior=None)
-    m, s, t = member_parameters(plain, 2000, np.random.default_rng(0))
+    m, s, t = member_parameters(plain, 2000, np.random.default_rng(0), posterior=True)
     assert np.all(t == est.time_scale_s)
     assert m[:, 1].std() == pytest.approx(est.mean_stderr_m_s[1], rel=0.1)
+    # the posterior's mean spread at 20 s is wider than the point estimate's (T uncertain)
+    mp = member_parameters(est, 2000, np.random.default_rng(0), posterior=True)[0]
+    assert mp[:, 1].std() > m[:, 1].std()
 
 
 def test_steady_wind_members_are_the_mean():
     t = np.arange(0.0, 30.0, 0.1)
     e = estimate_wind(t, np.tile([1.0, 15.0, 0.0], (t.size, 1)))
     assert e.posterior == (None, None, None)
-    w = member_winds(e, 4, 10.0, np.random.default_rng(0))
-    assert np.allclose(w, np.array([1.0, 15.0, 0.0]))
+    for posterior in (False, True):
+        w = member_winds(e, 4, 10.0, np.random.default_rng(0), posterior)
+        assert np.allclose(w, np.array([1.0, 15.0, 0.0]))
 
 
 def test_situation_seed_is_repeatable_and_differs_between_situations():

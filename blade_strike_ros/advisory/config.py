@@ -68,6 +68,8 @@ class ParameterSpec:
         return "an" if self.kind[0] in "aeiou" else "a"
 
 
+#: How the ensemble members draw their wind parameters (``ensemble_parameter_draws``).
+PARAMETER_DRAWS = ("point", "posterior")
 #: Look-ahead modes (``lookahead_mode``).
 LOOKAHEAD_MODES = ("ensemble", "mean-wind", "single-sample")
 
@@ -130,6 +132,12 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
                   "needed)", choices=LOOKAHEAD_MODES),
     ParameterSpec("ensemble_members", "integer", 6,
                   "members N of the ensemble look-ahead (member 0 = the mean wind)", 2, 256),
+    ParameterSpec("ensemble_parameter_draws", "string", "point",
+                  "what each random member draws its wind's mean, sigma and time scale from: "
+                  "point = normal about the window's estimates with their standard errors (T "
+                  "held); posterior = the window's Gauss-Markov posterior per axis "
+                  "(advisory/statistics.py; docs/skill.md: wider, costs availability with few "
+                  "members)", choices=PARAMETER_DRAWS),
     ParameterSpec("max_risk", "double", 0.1,
                   "largest estimated P(clearance < criterion) that still allows GO", 0.0, 0.5),
     ParameterSpec("decision_quantile", "double", 0.1,
@@ -170,7 +178,7 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec("statistics_window_s", "double", 120.0,
                   "sliding window of the wind and roll statistics [s]", 10.0, 3600.0),
     ParameterSpec("ensemble_seed", "integer", 0,
-                  "seed of the ensemble draws (look-ahead i uses seed + i)", 0, 2**31 - 1),
+                  "seed of the ensemble draws (mixed with the look-ahead index and the estimates)", 0, 2**31 - 1),
     ParameterSpec("frame_id", "string", "rotor_hub", "frame of the blade markers"),
     ParameterSpec("record_path", "string", "",
                   "recording of every input and output: NAME.mcap one MCAP file, a path "
@@ -271,6 +279,7 @@ class AdvisorConfig:
     lookahead_in_process: bool = True
     lookahead_mode: str = "ensemble"
     ensemble_members: int = 6
+    ensemble_parameter_draws: str = "point"
     max_risk: float = 0.1
     decision_quantile: float = 0.1
     ensemble_tail: str = "student-t"

@@ -484,6 +484,7 @@ class AdvisorCore:
                 self.phase in (RotorPhase.AT_SPEED, RotorPhase.DISENGAGING)),
             extension_guard_rev=c.droop_extension_guard_rev,
             extension_branches=c.droop_extension_branches,
+            parameter_draws=c.ensemble_parameter_draws,
             branch_lead_s=c.droop_extension_branch_lead_s,
             # before min_history_s only the mean-wind member can decide (a NO-GO), so only
             # it is run

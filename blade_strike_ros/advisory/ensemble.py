@@ -6,10 +6,11 @@ Each member runs the rest of the current phase from a copy of the live model sta
   from the estimated statistics with the documented turbulence model of
   :mod:`blade_strike_ros.model.turbulence` (first-order Gauss-Markov per ship axis,
   exponential autocorrelation with time scale T, exact discretisation). Parameter
-  uncertainty is carried into the members: each draws its own mean, sigma and time scale
-  per axis from the window's posterior (:class:`~.statistics.GaussMarkovPosterior`: a
-  predictive distribution that integrates the parameters' uncertainty), so the spread
-  shrinks as the window fills and the advice sharpens;
+  uncertainty is carried into the members: each draws its own mean from ``N(m, se_m)`` and
+  its own sigma from ``N(sigma, se_sigma)`` (:mod:`.statistics`; ``parameter_draws:
+  posterior``: mean, sigma and time scale per axis from the window's posterior,
+  :class:`~.statistics.GaussMarkovPosterior`), so the spread shrinks as the window fills
+  and the advice sharpens;
 - **seed**: :func:`situation_seed` (``ensemble_seed``, the look-ahead's index and the
   estimated statistics), so different situations draw independently and a replayed log
   draws the same members;
@@ -118,6 +119,7 @@ class EnsembleRequest:
     location_shift: float = 0.0
     extension_guard_rev: float = 0.0  # droop_extension_guard_rev (0: off)
     extension_branches: int = 1  # droop_extension_branches (1: no split)
+    parameter_draws: str = "point"  # ensemble_parameter_draws (point | posterior)
     branch_lead_s: float = 2.0  # droop_extension_branch_lead_s
 
     def run(self, model: Any, phase: RotorPhase, inputs: ModelInputs) -> Prediction:
@@ -175,15 +177,14 @@ def clopper_pearson_upper(k: int, n: int, confidence: float = 0.9) -> float:
 
 
 def member_winds(wind: WindEstimate, members: int, horizon_s: float,
-                 rng: np.random.Generator) -> np.ndarray:
+                 rng: np.random.Generator, posterior: bool = False) -> np.ndarray:
     """Wind histories of the members, (members, n, 3) ship frame [m/s]; member 0 the mean.
 
     Random members (:func:`member_draws`): each draws its own mean, sigma and time scale per
-    axis from the window's posterior (:class:`~.statistics.GaussMarkovPosterior`), then a
-    stationary Gauss-Markov history with them (:mod:`blade_strike_ros.model.turbulence`,
-    exact recursion ``a = exp(-dt/T)``).
+    axis (:func:`member_parameters`), then a stationary Gauss-Markov history with them
+    (:mod:`blade_strike_ros.model.turbulence`, exact recursion ``a = exp(-dt/T)``).
     """
-    return member_draws(wind, members, horizon_s, rng).winds
+    return member_draws(wind, members, horizon_s, rng, posterior).winds
 
 
 @dataclass(frozen=True)
@@ -208,23 +209,23 @@ class MemberDraws:
     time_scales_s: np.ndarray
 
 
-def member_parameters(wind: WindEstimate, n_random: int,
-                      rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def member_parameters(wind: WindEstimate, n_random: int, rng: np.random.Generator,
+                      posterior: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each random member's (mean, sigma, T) per axis, each (n_random, 3).
 
-    With the window's posterior (:attr:`WindEstimate.posterior`): draws from it, so the
-    members' spread holds the uncertainty of the parameters (a predictive distribution
-    that integrates it: the mean's error grows with T and shrinks with the window, sigma's
-    and T's errors likewise). An axis without one (no turbulence) keeps its estimated mean,
-    sigma 0. Without a posterior (an estimate made elsewhere): mean ~ N(m, se_m), sigma ~
-    N(sigma, se_sigma) clipped at 0, T the point estimate.
+    Default (``ensemble_parameter_draws: point``): mean ~ N(m, se_m), sigma ~ N(sigma,
+    se_sigma) clipped at 0, T the point estimate (:mod:`.statistics`). ``posterior`` (and a
+    window posterior, :attr:`WindEstimate.posterior`): draws from it, so the members' spread
+    holds the whole uncertainty of the parameters (a predictive distribution that integrates
+    it: the mean's error grows with T and shrinks with the window, sigma's and T's errors
+    likewise); an axis without one (no turbulence) keeps its estimated mean, sigma 0.
     """
     mean = np.asarray(wind.mean_m_s, dtype=float)
     scale = float(np.clip(wind.time_scale_s, 0.05, 600.0))
     means = np.empty((n_random, 3))
     sigmas = np.empty((n_random, 3))
     scales = np.full((n_random, 3), scale)
-    if wind.posterior is None:
+    if not posterior or wind.posterior is None:
         means[:] = mean + np.asarray(wind.mean_stderr_m_s) * rng.standard_normal((n_random, 3))
         sigmas[:] = np.clip(np.asarray(wind.sigma_m_s)
                             + np.asarray(wind.sigma_stderr_m_s) * rng.standard_normal((n_random, 3)),
@@ -239,7 +240,7 @@ def member_parameters(wind: WindEstimate, n_random: int,
 
 
 def member_draws(wind: WindEstimate, members: int, horizon_s: float,
-                 rng: np.random.Generator) -> MemberDraws:
+                 rng: np.random.Generator, posterior: bool = False) -> MemberDraws:
     """:func:`member_winds` with what they were drawn from (:class:`MemberDraws`)."""
     from scipy.signal import lfilter
 
@@ -251,7 +252,7 @@ def member_draws(wind: WindEstimate, members: int, horizon_s: float,
     if n_random <= 0:
         empty = np.empty((0, 3))
         return MemberDraws(out, np.empty((0, times_n, 3)), empty, empty, empty)
-    means, sigmas, scales = member_parameters(wind, n_random, rng)
+    means, sigmas, scales = member_parameters(wind, n_random, rng, posterior)
     # unit-variance stationary Gauss-Markov per member and axis, each with its own T (the
     # exact recursion of model/turbulence.py: u_0 ~ N(0, 1), u_k = a u_{k-1} + sqrt(1-a^2) xi)
     noise = rng.standard_normal((n_random, 3, times_n))
@@ -370,7 +371,8 @@ def run_ensemble(model: Any, phase: RotorPhase, inputs: ModelInputs,
         raise ValueError("ensemble: no wind statistics yet")
     n = 1 if request.mean_only else max(1, int(request.members))
     rng = np.random.default_rng(int(request.seed))
-    draws = member_draws(stats.wind, n, request.horizon_s, rng)
+    draws = member_draws(stats.wind, n, request.horizon_s, rng,
+                         posterior=request.parameter_draws == "posterior")
     winds_arr = draws.winds
     hub = float(getattr(model, "hub_height_m", 0.0) or 0.0)
     rolls, spread = member_rolls(stats.roll, request.start_time_s, n, request.horizon_s, hub, rng)

@@ -200,9 +200,8 @@ def _config(members: int | None = None) -> Any:
     cfg = AdvisorConfig(lookahead_in_process=False, lookahead_period_s=120.0,
                         prediction_timeout_s=120.0, update_rate_hz=20.0,
                         publish_rate_hz=10.0, marker_rate_hz=1.0, recovery_s=0.5)
-    # a study of N: whole members only (no droop-stop branches), as it was run
-    return cfg if members is None else cfg.with_values({"ensemble_members": members,
-                                                        "droop_extension_branches": 1})
+    # a study of N: the shipped advisor with another ensemble size (branches included)
+    return cfg if members is None else cfg.with_values({"ensemble_members": members})
 
 
 #: The ensemble-size study (``--members 12 --cache STUDY_CACHE``), shown when complete.
@@ -624,17 +623,17 @@ def _size_study_lines(shipped: list[dict[str, Any]], study: list[dict[str, Any]]
 
     out = ["## Ensemble size (a study; not the shipped advisor)", "",
            f"The same {len(study)} cases with {n_study} members (`--members {n_study}`, cache "
-           f"`{STUDY_CACHE}`): the same truths, only the members differ. Fitted on its odd "
-           f"seeds, the recalibration is delta {d_fit:.2f}, lambda {l_fit:.2f}: the shipped "
-           "delta belongs to the shipped N and must be refitted when `ensemble_members` "
-           "changes. More members catch the alarms the shipped N misses but cost availability: "
-           "at 15 % turbulence >= 10 kn below the limit, where no truth goes below the "
-           f"criterion, a member reaches contact in {contact_share(study)} of the cases with "
-           f"{n_study} members against {contact_share(shipped)} with the shipped N, and the "
-           "contact guard then forbids GO: the members' tails are heavier than the truth's "
-           "(a guess, not checked: the parameter errors each member draws), which more "
-           "members expose. The shipped advisor "
-           "cannot afford more members within `lookahead_period_s` on this machine (README).",
+           f"`{STUDY_CACHE}`; the shipped advisor otherwise, droop-stop branches included): "
+           "the same truths, only the members differ (independent draws). Fitted on its odd "
+           f"seeds, the recalibration is delta {d_fit:.2f}, lambda {l_fit:.2f}. With few "
+           "members the Student-t estimate of P is itself noisy: a case whose truth goes "
+           "below the criterion with some 30 % probability gets P under max_risk from 5 "
+           "members that all happen to stay high (a missed alarm), and one far member "
+           "forbids a GO far from the limit. At 15 % turbulence >= 10 kn below the limit a "
+           f"member reaches contact in {contact_share(study)} of the cases with {n_study} "
+           f"members and {contact_share(shipped)} with the shipped N. Whether "
+           f"{n_study} members finish within `lookahead_period_s` on this machine: README "
+           "(Performance).",
            "",
            "| members | rule | missed alarms | false alarms | availability | Brier | "
            "calibrated bins | truths below the decision quantile | GO/CAUTION at 15 % TI, "
@@ -647,6 +646,177 @@ def _size_study_lines(shipped: list[dict[str, Any]], study: list[dict[str, Any]]
                             (f"refitted (delta {d_fit:.2f}, lambda {l_fit:.2f})", l_fit, d_fit)):
         rows = _with_rule(study, cfg, "student-t", lam, dlt)
         out.append(f"| {n_study} | {label} | {_rule_summary(rows)} | {goal(rows)} |")
+    return out + [""]
+
+
+#: Earlier runs of the same cases, kept for the diagnosis of the members' optimism
+#: (docs/skill.md, "What made the members optimistic"): (label, cache, location shift delta
+#: it is scored with). Their rows are re-decided with the current tail, as the shipped ones.
+HISTORY_RUNS = (
+    ("session 6: one member draw shared by all cases (seed 1 in every case)",
+     "docs/data/skill_s6_shared_seed.jsonl", 0.27),
+    ("independent draws per case (`situation_seed`), members about the point estimates",
+     "docs/data/skill_seed_only.jsonl", 0.27),
+    ("same, delta 0", "docs/data/skill_seed_only.jsonl", 0.0),
+    ("independent draws, members from the Gauss-Markov posterior "
+     "(`ensemble_parameter_draws: posterior`, not shipped)",
+     "docs/data/skill_posterior_members.jsonl", 0.0),
+)
+#: The session-6 ensemble-size study (12 members, the same shared seed).
+SHARED_SEED_N12 = "docs/data/skill_s6_shared_seed_n12.jsonl"
+
+
+def _load_rows(path: str | Path) -> list[dict[str, Any]]:
+    """Every row of a stored cache, whatever its fingerprint (for the history table)."""
+    p = Path(path)
+    if not p.exists():
+        return []
+    rows = [json.loads(line) for line in p.read_text().splitlines() if line.strip()]
+    return sorted(rows, key=lambda r: r["case"])
+
+
+def member_mean_offset(rows_a: list[dict[str, Any]], rows_b: list[dict[str, Any]],
+                       kind: str = "engage", floor_m: float = 0.0) -> tuple[float, float, int]:
+    """Mean over the cases of ``(mean_a - mean_b) / sd_b`` of the random members' minimum
+    clearances (limited at ``floor_m``) of two ensembles of the same cases, its standard
+    error and the number of cases.
+
+    Two ensembles drawn independently for every case from the same statistics give 0 within
+    the standard error; an offset of many standard errors means the members of one of them
+    share their sampling error across the cases (one draw, not one a case).
+    """
+    b_by = {r["case"]: r for r in rows_b}
+    d = []
+    for r in rows_a:
+        o = b_by.get(r["case"])
+        if o is None or r["kind"] != kind:
+            continue
+        a = np.maximum(np.asarray(r["member_clearances_m"][1:], dtype=float), floor_m)
+        b = np.maximum(np.asarray(o["member_clearances_m"][1:], dtype=float), floor_m)
+        if a.size < 2 or b.size < 2 or float(b.std(ddof=1)) <= 1e-9:
+            continue
+        d.append((float(a.mean()) - float(b.mean())) / float(b.std(ddof=1)))
+    if len(d) < 2:
+        return math.nan, math.nan, len(d)
+    return float(np.mean(d)), float(np.std(d, ddof=1) / math.sqrt(len(d))), len(d)
+
+
+def estimator_check(records: int = 300, span_s: float = HISTORY_S, time_scale_s: float = TIME_SCALE_S,
+                    seed: int = 0) -> dict[str, float]:
+    """The wind estimator and the members' parameter posterior against synthetic Gauss-Markov
+    records of known mean (15 m/s), sigma (2 m/s) and time scale (exact recursion at the
+    skill's 0.1-s sampling, ``span_s`` long): medians and 10/90 % points of the time scale
+    from the raw and the bias-corrected lag-1 coefficient (:mod:`.statistics`), and how often
+    the 90 % interval of the members' mean holds the true mean, with the posterior draws and
+    with the normal about the point estimate (``sigma sqrt(2 T / S)``).
+    """
+    from scipy.signal import lfilter
+
+    from blade_strike_ros.advisory.statistics import (
+        _lag1,
+        _time_scale,
+        estimate_wind,
+        fit_gauss_markov,
+    )
+
+    rng = np.random.default_rng(seed)
+    n = round(span_s / WIND_DT_S) + 1
+    a = math.exp(-WIND_DT_S / time_scale_s)
+    raw, corrected, hit_post, hit_point = [], [], 0, 0
+    for _ in range(records):
+        xi = rng.standard_normal((3, n))
+        xi[:, 1:] *= math.sqrt(1.0 - a * a)
+        x = 15.0 + 2.0 * lfilter([1.0], [1.0, -a], xi, axis=1)
+        fit = _lag1([x[0], x[1]])
+        assert fit is not None
+        raw.append(-WIND_DT_S / math.log(min(max(fit[0], 1e-6), 1.0 - 1e-12)))
+        corrected.append(_time_scale([x[0], x[1]], WIND_DT_S))
+        post = fit_gauss_markov(x[0], WIND_DT_S)
+        assert post is not None
+        m = post.draw(rng, 400)[0]
+        lo, hi = np.quantile(m, [0.05, 0.95])
+        hit_post += int(lo < 15.0 < hi)
+        est = estimate_wind(WIND_DT_S * np.arange(n), x.T)
+        hit_point += int(abs(est.mean_m_s[0] - 15.0) < 1.645 * est.mean_stderr_m_s[0])
+    q = np.quantile
+    return {"records": float(records), "span_s": span_s,
+            "raw_median": float(np.median(raw)), "raw_q10": float(q(raw, 0.1)),
+            "raw_q90": float(q(raw, 0.9)), "median": float(np.median(corrected)),
+            "q10": float(q(corrected, 0.1)), "q90": float(q(corrected, 0.9)),
+            "cover_posterior": hit_post / records, "cover_point": hit_point / records}
+
+
+def _history_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
+    """The diagnosis: what made the members optimistic, from the stored earlier runs."""
+    old = _load_rows(HISTORY_RUNS[0][1])
+    old12 = _load_rows(SHARED_SEED_N12)
+    if not old:
+        return []
+    off, off_se, off_n = member_mean_offset(old, old12)
+    chk = estimator_check()
+    out = ["## What made the members optimistic (diagnosis)", "",
+           "**One member draw shared by every case.** The advisor seeded look-ahead i with "
+           "`ensemble_seed + i`, and every skill case reads its verdict on the same look-ahead "
+           "(the first full ensemble at the rotor start), so all cases drew the *same* member "
+           "noise (unit gust histories, standard normals of the mean and sigma draws, roll "
+           "phases): the cases' ensemble errors were one draw, not one a case, and every "
+           "conclusion about the members' bias (and the location shift fitted on it) was about "
+           "that one draw. Measured on the stored session-6 runs (`" + HISTORY_RUNS[0][1]
+           + "`, 6 members, and `" + SHARED_SEED_N12 + "`, 12 members, same seed scheme): "
+           f"over {off_n} engagements the 6-member ensemble's random-member mean sits "
+           f"{off:+.2f} +- {off_se:.2f} (standard error) standard deviations of the 12-member "
+           "ensemble above that of the same case; two ensembles drawn independently for each "
+           "case would differ by 0 within that error (`member_mean_offset`). Now the seed "
+           "also mixes the estimated statistics (`advisory.ensemble.situation_seed`): "
+           "independent draws from situation to situation, the same members for the same "
+           "inputs (a replayed log).", "",
+           "**The time scale was skewed low, and with it the spread of the members' mean.** "
+           "Each random member draws its mean about the window mean with the standard error "
+           "`sigma sqrt(2 T / S)`; T was the 1/e lag of the autocorrelation (median 1.7 s, "
+           "10-90 % 1.0-4.7 s for T = 2 s and a 20-s window; its 90 % interval of the mean "
+           "held the true mean in 84 % of such records: measured this session with the "
+           "removed estimator). Now T comes from the pooled lag-1 coefficient corrected for "
+           "its small-sample bias with the mean unknown (Kendall 1954; Marriott and Pope "
+           "1954). Check against "
+           f"{chk['records']:.0f} synthetic Gauss-Markov records of {chk['span_s']:g} s, "
+           f"T = {TIME_SCALE_S:g} s (`estimator_check`): the uncorrected lag-1 time scale has "
+           f"median {chk['raw_median']:.2f} s (10-90 % {chk['raw_q10']:.2f}-"
+           f"{chk['raw_q90']:.2f} s), the corrected one (published as "
+           f"`turbulence_time_scale_s`) {chk['median']:.2f} s ({chk['q10']:.2f}-"
+           f"{chk['q90']:.2f} s); the members' 90 % interval of the mean now holds the true "
+           f"mean in {100 * chk['cover_point']:.0f} % of the records (tests: "
+           "`test_lag1_bias_correction_and_time_scale_against_known_statistics`, "
+           "`test_member_winds_follow_the_estimated_statistics`).", "",
+           "**Not shipped: members drawn from the whole posterior.** With "
+           "`ensemble_parameter_draws: posterior` each member draws its mean, sigma and time "
+           "scale per axis from the window's Gauss-Markov posterior "
+           "(`advisory.statistics.GaussMarkovPosterior`: AR(1) regression on the 0.1-s grid, "
+           "flat prior, Zellner 1971; phi about the bias-corrected estimate; the mean given phi "
+           "and sigma with Bartlett's variance of a correlated mean), a predictive "
+           "distribution that integrates all three parameters' uncertainty. Its 90 % "
+           f"interval of the mean holds the true mean in {100 * chk['cover_posterior']:.0f} % "
+           "of the records (test `test_gauss_markov_posterior_covers_the_true_parameters`), "
+           "but the predictive is heavy-tailed (a member that draws a long T draws a far "
+           "mean), and 5 random members cannot carry that tail: one far member inflates the "
+           "Student-t spread of 5 and forbids GO, so it costs availability and over-forecasts "
+           "the mid-range bins (row below). It may pay with more members.", "",
+           "The same 216 cases (same truths) through each step, re-decided with the current "
+           "tail:", "",
+           "| members | delta | half | missed alarms | false alarms | availability | Brier | "
+           "calibrated bins | truths below the decision quantile | GO/CAUTION at 15 % TI, "
+           ">= 10 kn below |", "|---|---|---|---|---|---|---|---|---|---|"]
+    runs = [(label, _load_rows(path), dlt) for label, path, dlt in HISTORY_RUNS]
+    runs.append(("now (shipped): independent draws, members about the point estimates with "
+                 "the bias-corrected T", rows,
+                 cfg.ensemble_location_shift))
+    for label, data, dlt in runs:
+        if not data:
+            continue
+        for half, subset in (("odd seeds", [r for r in data if r["seed"] % 2 == 1]),
+                             ("even seeds", [r for r in data if r["seed"] % 2 == 0]),
+                             ("all", data)):
+            dec = _with_rule(subset, cfg, shift=dlt)
+            out.append(f"| {label} | {dlt:g} | {half} | {_rule_summary(dec)} | {_goal_text(dec)} |")
     return out + [""]
 
 
@@ -833,9 +1003,7 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
             "also lowers every engagement's quantile, and GO/CAUTION at 15 % turbulence >= 10 kn "
             f"below the limit falls to {_goal_text(per_kind)} (shipped: {_goal_text(rows_shipped)}; "
             "goal 90 %): a location shift moves the cases far from the limit as much as the "
-            "mid-range ones it is fitted on, so it is not shipped. Calibrating the engagement "
-            "mid-range bin without that cost needs a correction that depends on the case "
-            "(e.g. on the members' spread or the distance to the limit), not a constant.")
+            "mid-range ones it is fitted on, so it is not shipped.")
     lines += ["", "The droop-stop extension guard (`advisory/tail.marginal_extension`; each "
               "member reports the longest time a droop stop waited to extend after Omega fell "
               "below Omega_DS, stop rule 2, `model.dynamics.droop_extension_wait_s`): a member "
@@ -847,27 +1015,20 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
               "(it stays off by default, `droop_extension_guard_rev: 0`)."]
     if per_kind_note:
         lines += ["", per_kind_note]
-    lines += ["", "Why the members needed these corrections (measured this session with "
-              "throw-away scripts on the ccw rotor of issue 11, numbers not regenerated here): (1) members drawn with the "
-              "*true* statistics reproduce the truth (40 engagements at 31.5 kn from 60 deg, "
-              "25 % turbulence: mean minimum clearance 0.349 m against 0.347 m for the truth "
-              "generator; the truth's 3-deg direction wander changed nothing, 0.347 m both), so "
-              "the turbulence model and its 0.1-s sampling are right; (2) the estimated "
-              "statistics were not: the sample sigma of a 20-s window was 12 % low (the "
-              "finite-record bias, now corrected in `advisory/statistics.py`; test "
-              "`test_sigma_of_a_short_window_is_corrected_for_the_finite_record`); (3) member 0 "
-              "(the mean wind, no gusts) is the most optimistic member, 0.80 m where the draws "
-              "average 0.35 m: counted as a draw it puts too many truths below the decision "
-              "quantile (last column above); (4) the estimated time scale is "
-              "skewed (median 1.6 s, mean 2.3 s for T = 2 s) and a smoother member is a more "
-              "optimistic one (T = 1.2 / 2 / 4 s: mean 0.32 / 0.37 / 0.44 m), one reason the "
-              "members stay slightly optimistic (engagements: the truths sit 0.4 member "
-              "standard deviations below the members' mean; disengagements: 0.03), which the "
-              "location shift delta absorbs on average. One delta for both kinds makes the "
-              "decision quantile conservative (fewer than 10 % of the truths below it) and "
-              "leaves the mid-range bins of each kind on opposite sides (Reliability table); a "
-              "shift per kind calibrates the held-out bins of each kind but costs the "
-              "availability goal (above).", "",
+    lines += ["", "Corrections of the members kept from session 5 (measured then with throw-away "
+              "scripts on the ccw rotor of issue 11, numbers not regenerated here): (1) members "
+              "drawn with the *true* statistics reproduce the truth (40 engagements at 31.5 kn "
+              "from 60 deg, 25 % turbulence: mean minimum clearance 0.349 m against 0.347 m for "
+              "the truth generator; the truth's 3-deg direction wander changed nothing), so the "
+              "turbulence model and its 0.1-s sampling are right; (2) the sample sigma of a 20-s "
+              "window is low by the finite-record bias (corrected in `advisory/statistics.py`; "
+              "test `test_sigma_of_a_short_window_is_corrected_for_the_finite_record`); (3) "
+              "member 0 (the mean wind, no gusts) is the most optimistic member: counted as a "
+              "draw it puts too many truths below the decision quantile (last column above). "
+              "The rest of the optimism that the location shift delta absorbed was the member "
+              "draw shared by all cases (next section).", ""]
+    lines += _history_lines(recorded, cfg)
+    lines += [
               "## Availability per speed band (GO or CAUTION, all truths)", "",
               "Bands by the offset from the steady limit of the case's direction and kind.", "",
               "| kind | intensity | band (vs steady limit) | cases | ensemble GO/CAUTION | "
