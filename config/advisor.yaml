@@ -31,7 +31,7 @@ advisor:
     decision_quantile: 0.1             # quantile of the members' minimum clearance decided on and published [0, 0.5]
     ensemble_tail: student-t           # student-t (predictive t of the member minima) | count ((k + 1/2) / (N + 1), empirical quantile)
     ensemble_spread_inflation: 1.0     # lambda on the predictive spread (student-t) [1, 5]; docs/skill.md says how it was chosen
-    ensemble_location_shift: 0.27      # delta: predictive location down by delta member sd (student-t) [0, 3]; fitted on the odd-seed skill cases (docs/skill.md)
+    ensemble_location_shift: 0.21      # delta: predictive location down by delta member sd (student-t) [0, 3]; fitted on the odd-seed skill cases (docs/skill.md)
     ensemble_location_shift_disengagement: -1.0  # delta of disengagement look-aheads; negative = ensemble_location_shift for both kinds [-1, 3]
     droop_extension_branches: 4        # disengagement: each random member splits droop_extension_branch_lead_s before Omega_DS into this many branches (its own wind + fresh gusts); 1 = no split (docs/skill.md) [1, 32]
     droop_extension_branch_lead_s: 2.0 # how long before Omega falls below Omega_DS the members split [0, 30] s

@@ -150,9 +150,9 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec("ensemble_spread_inflation", "double", 1.0,
                   "lambda multiplying the predictive spread of the members (student-t; "
                   "1 = theory; docs/skill.md: how it was chosen)", 1.0, 5.0),
-    ParameterSpec("ensemble_location_shift", "double", 0.27,
+    ParameterSpec("ensemble_location_shift", "double", 0.21,
                   "delta: the predictive location moves down by delta member standard "
-                  "deviations (student-t; 0 = theory; 0.27 fitted on half the skill cases, "
+                  "deviations (student-t; 0 = theory; 0.21 fitted on half the skill cases, "
                   "docs/skill.md)",
                   0.0, 3.0),
     ParameterSpec("ensemble_location_shift_disengagement", "double", -1.0,
@@ -284,7 +284,7 @@ class AdvisorConfig:
     decision_quantile: float = 0.1
     ensemble_tail: str = "student-t"
     ensemble_spread_inflation: float = 1.0
-    ensemble_location_shift: float = 0.27
+    ensemble_location_shift: float = 0.21
     ensemble_location_shift_disengagement: float = -1.0
     droop_extension_guard_rev: float = 0.0
     droop_extension_branches: int = 4
