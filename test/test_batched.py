@@ -32,8 +32,8 @@ def rotor(h46_path):
 def test_batched_air_loads_equal_the_single_run_kernel(rotor, aero, gust):
     """Member by member, the batched section loads are those of kernels._air_loads_qs to rounding.
 
-    Members in all three mode sets (four of them in the same ones: the modal sums and
-    generalised loads shared by four blades, the others blade by blade), at low and high rotor
+    Members in all three mode sets (blades grouped by mode set by ``_pair_order``: the modal
+    sums and generalised loads shared by four blades, the rest of a group blade by blade), at low and high rotor
     speed (so the static-table blend w > 0 is taken at many stations: reverse flow, stall, low
     speed) and with roll; only the active members' loads are written.
     """
@@ -57,7 +57,15 @@ def test_batched_air_loads_equal_the_single_run_kernel(rotor, aero, gust):
                       for _ in range(n_g)])
     act = np.array([0, 1, 2, 4, 5, 6], dtype=np.int64)
     gen = np.full((n_g, n_blades, n_modes), np.nan)
-    bk._air_loads_batch(act, act.size, e, ed, basis, omegas, psis, rolls, rates, hubs, winds, p, geo, gen)
+    pm, pb = np.empty(n_g * n_blades, dtype=np.int64), np.empty(n_g * n_blades, dtype=np.int64)
+    starts = np.empty(cs.structure[12].shape[0] + 2, dtype=np.int64)
+    bk._pair_order(act, act.size, basis, pm, pb, starts)
+    n_bases = starts.size - 2
+    assert starts[0] == 0 and starts[n_bases] == act.size * n_blades  # every active pair once, grouped by basis
+    assert sorted(zip(pm[:starts[n_bases]], pb[:starts[n_bases]])) == [(m, b) for m in act for b in range(n_blades)]
+    for g in range(n_bases):
+        assert all(basis[pm[i], pb[i]] == g for i in range(starts[g], starts[g + 1]))
+    bk._air_loads_batch(act, act.size, e, ed, pm, pb, starts, omegas, psis, rolls, rates, hubs, winds, p, geo, gen)
     assert np.isnan(gen[3]).all()  # not active: untouched
     phase, st_r, st_x, st_dr, st_twist, sw_all, _, sp_all, _, _, table, se_t, sed_t, off = geo
     vs = np.empty((kn.SCRATCH_ROWS, max(2 * n_st, n_modes)))

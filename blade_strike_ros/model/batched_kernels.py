@@ -63,14 +63,15 @@ def batchable(p) -> bool:
 
 
 @njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy", inline="always")
-def _modal_sums4(e_all, ed_all, ms, b, bb, se_t, sed_t, off, acc_e, acc_d):
-    """:func:`~blade_strike_ros.model.kernels._modal_sums` of blade ``b`` of four members
-    ``ms`` with the same basis ``bb`` into ``acc_e[q]``, ``acc_d[q]`` (the same sums in the same
-    order; one load of each shape value serves the four members).
+def _modal_sums4(e_all, ed_all, ms, bs, bb, se_t, sed_t, off, acc_e, acc_d):
+    """:func:`~blade_strike_ros.model.kernels._modal_sums` of four blades (blade ``bs[q]`` of
+    member ``ms[q]``) with the same basis ``bb`` into ``acc_e[q]``, ``acc_d[q]`` (the same sums in
+    the same order; one load of each shape value serves the four blades).
     """
     n2 = off.shape[1]
     n_modes = e_all.shape[2]
     m0, m1, m2, m3 = ms
+    b0, b1, b2, b3 = bs
     a0, a1, a2, a3 = acc_e
     d0, d1, d2, d3 = acc_d
     for j in range(n2):
@@ -87,14 +88,14 @@ def _modal_sums4(e_all, ed_all, ms, b, bb, se_t, sed_t, off, acc_e, acc_d):
     while k + 4 <= n_modes:
         s0, s1, s2, s3 = se_t[bb, k], se_t[bb, k + 1], se_t[bb, k + 2], se_t[bb, k + 3]
         t0, t1, t2, t3 = sed_t[bb, k], sed_t[bb, k + 1], sed_t[bb, k + 2], sed_t[bb, k + 3]
-        e00, e01, e02, e03 = e_all[m0, b, k], e_all[m0, b, k + 1], e_all[m0, b, k + 2], e_all[m0, b, k + 3]
-        e10, e11, e12, e13 = e_all[m1, b, k], e_all[m1, b, k + 1], e_all[m1, b, k + 2], e_all[m1, b, k + 3]
-        e20, e21, e22, e23 = e_all[m2, b, k], e_all[m2, b, k + 1], e_all[m2, b, k + 2], e_all[m2, b, k + 3]
-        e30, e31, e32, e33 = e_all[m3, b, k], e_all[m3, b, k + 1], e_all[m3, b, k + 2], e_all[m3, b, k + 3]
-        f00, f01, f02, f03 = ed_all[m0, b, k], ed_all[m0, b, k + 1], ed_all[m0, b, k + 2], ed_all[m0, b, k + 3]
-        f10, f11, f12, f13 = ed_all[m1, b, k], ed_all[m1, b, k + 1], ed_all[m1, b, k + 2], ed_all[m1, b, k + 3]
-        f20, f21, f22, f23 = ed_all[m2, b, k], ed_all[m2, b, k + 1], ed_all[m2, b, k + 2], ed_all[m2, b, k + 3]
-        f30, f31, f32, f33 = ed_all[m3, b, k], ed_all[m3, b, k + 1], ed_all[m3, b, k + 2], ed_all[m3, b, k + 3]
+        e00, e01, e02, e03 = e_all[m0, b0, k], e_all[m0, b0, k + 1], e_all[m0, b0, k + 2], e_all[m0, b0, k + 3]
+        e10, e11, e12, e13 = e_all[m1, b1, k], e_all[m1, b1, k + 1], e_all[m1, b1, k + 2], e_all[m1, b1, k + 3]
+        e20, e21, e22, e23 = e_all[m2, b2, k], e_all[m2, b2, k + 1], e_all[m2, b2, k + 2], e_all[m2, b2, k + 3]
+        e30, e31, e32, e33 = e_all[m3, b3, k], e_all[m3, b3, k + 1], e_all[m3, b3, k + 2], e_all[m3, b3, k + 3]
+        f00, f01, f02, f03 = ed_all[m0, b0, k], ed_all[m0, b0, k + 1], ed_all[m0, b0, k + 2], ed_all[m0, b0, k + 3]
+        f10, f11, f12, f13 = ed_all[m1, b1, k], ed_all[m1, b1, k + 1], ed_all[m1, b1, k + 2], ed_all[m1, b1, k + 3]
+        f20, f21, f22, f23 = ed_all[m2, b2, k], ed_all[m2, b2, k + 1], ed_all[m2, b2, k + 2], ed_all[m2, b2, k + 3]
+        f30, f31, f32, f33 = ed_all[m3, b3, k], ed_all[m3, b3, k + 1], ed_all[m3, b3, k + 2], ed_all[m3, b3, k + 3]
         for j in range(n2):
             x0, x1, x2, x3 = s0[j], s1[j], s2[j], s3[j]
             a0[j] = a0[j] + x0 * e00 + x1 * e01 + x2 * e02 + x3 * e03
@@ -111,14 +112,14 @@ def _modal_sums4(e_all, ed_all, ms, b, bb, se_t, sed_t, off, acc_e, acc_d):
         for j in range(n2):
             x = se_t[bb, k, j]
             y = sed_t[bb, k, j]
-            a0[j] += x * e_all[m0, b, k]
-            a1[j] += x * e_all[m1, b, k]
-            a2[j] += x * e_all[m2, b, k]
-            a3[j] += x * e_all[m3, b, k]
-            d0[j] += y * ed_all[m0, b, k]
-            d1[j] += y * ed_all[m1, b, k]
-            d2[j] += y * ed_all[m2, b, k]
-            d3[j] += y * ed_all[m3, b, k]
+            a0[j] += x * e_all[m0, b0, k]
+            a1[j] += x * e_all[m1, b1, k]
+            a2[j] += x * e_all[m2, b2, k]
+            a3[j] += x * e_all[m3, b3, k]
+            d0[j] += y * ed_all[m0, b0, k]
+            d1[j] += y * ed_all[m1, b1, k]
+            d2[j] += y * ed_all[m2, b2, k]
+            d3[j] += y * ed_all[m3, b3, k]
         k += 1
 
 
@@ -167,7 +168,7 @@ def _generalised_loads4(swb, spb, fz_s, mom_s, n_st, g):
 
 
 @njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy")
-def _air_loads_batch(act, n_act, e_all, ed_all, basis_all, omegas, psis, rolls, rates, hub_hs, winds, p, geo,
+def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, rolls, rates, hub_hs, winds, p, geo,
                      gen_all):
     """Quasi-steady air loads ``gen_all[m]`` (B, k) of the members ``act[:n_act]``.
 
@@ -239,77 +240,74 @@ def _air_loads_batch(act, n_act, e_all, ed_all, basis_all, omegas, psis, rolls, 
     for q in range(per_chunk):
         for s in range(n_st):
             dr[q * n_st + s] = st_dr[s]
-    n_pairs = n_act * n_blades
-    r0 = 0
-    while r0 < n_pairs:
-        r1 = min(r0 + per_chunk, n_pairs)
-        n = (r1 - r0) * n_st
-        # blades in blade-major order (pair r: blade r // n_act of member act[r % n_act]), so
-        # a chunk's blades mostly share their basis: then one pass of the modal sums and of the
-        # generalised loads serves four
-        b0 = r0 // n_act
-        bb0 = basis_all[act[r0 % n_act], b0]
-        four = r1 - r0 == 4
-        for r in range(r0, r1):
-            four = four and r // n_act == b0 and basis_all[act[r % n_act], b0] == bb0
-        if four:
-            ms = (act[r0 % n_act], act[(r0 + 1) % n_act], act[(r0 + 2) % n_act], act[(r0 + 3) % n_act])
-            _modal_sums4(e_all, ed_all, ms, b0, bb0, se_t, sed_t, off, (ae0, ae1, ae2, ae3), (ad0, ad1, ad2, ad3))
-        # 1. kinematics, blade by blade (kernels._air_loads_qs and _qs_station_loop)
-        for r in range(r0, r1):
-            m = act[r % n_act]
-            b = r // n_act
-            bb = basis_all[m, b]
-            q = r - r0
-            acc_e = ae0 if q == 0 else (ae1 if q == 1 else (ae2 if q == 2 else ae3))
-            acc_d = ad0 if q == 0 else (ad1 if q == 1 else (ad2 if q == 2 else ad3))
-            if not four:
-                kn._modal_sums(e_all[m], ed_all[m], b, bb, se_t, sed_t, off, acc_e, acc_d)
-            slope, phi, w_dot, phi_dot = acc_e[:n_st], acc_e[n_st:2 * n_st], acc_d[:n_st], acc_d[n_st:2 * n_st]
-            omega = omegas[m]
-            wind = winds[m]
-            v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
-            s_roll, c_roll = fm.sincos(rolls[m])
-            hub_rate = hub_hs[m] * rates[m]
-            psi_b = psis[m] + phase[b]
-            sin_p, cos_p = fm.sincos(psi_b)
-            windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
-            lv0, lv1, lv2_base = kn._level_air_velocity(p.gust, v_wod, cw, sw_, windward)
-            lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
-            lv2_base += vertical
-            theta_ctrl = coll + lon * cos_p + lat * sin_p
-            theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
-            base = (r - r0) * n_st
-            for s in range(n_st):
-                lv2 = lv2_base + lin * st_x[s]
-                v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
-                v2 = lv1 * s_roll + lv2 * c_roll
-                r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
-                r_up[base + s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
-                r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
-                r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
-        # 2. the section arithmetic over the chunk: the single run's fissioned loops
-        if nonlinear:
-            kn._qs_sections(True, n, kin, work, out, dr, table, consts)
-        else:
-            kn._qs_sections(False, n, kin, work, out, dr, table, consts)
-        # 4. generalised loads
-        if four:
-            _generalised_loads4(sw_all[bb0], sp_all[bb0], fz_s, mom_s, n_st, (g0, g1, g2, g3))
-            for q in range(4):
-                m = act[(r0 + q) % n_act]
-                g = g0 if q == 0 else (g1 if q == 1 else (g2 if q == 2 else g3))
-                for k in range(n_modes):
-                    gen_all[m, b0, k] = g[k]
-        else:
+    n_groups = starts.size - 2
+    for grp in range(n_groups):
+        r0 = starts[grp]
+        end = starts[grp + 1]
+        while r0 < end:
+            r1 = min(r0 + per_chunk, end)
+            n = (r1 - r0) * n_st
+            # a chunk's blades share their basis (the pairs are grouped by basis): one pass of
+            # the modal sums and of the generalised loads serves four
+            bb0 = grp
+            four = r1 - r0 == 4
+            if four:
+                ms = (pm[r0], pm[r0 + 1], pm[r0 + 2], pm[r0 + 3])
+                bs = (pb[r0], pb[r0 + 1], pb[r0 + 2], pb[r0 + 3])
+                _modal_sums4(e_all, ed_all, ms, bs, bb0, se_t, sed_t, off, (ae0, ae1, ae2, ae3),
+                             (ad0, ad1, ad2, ad3))
+            # 1. kinematics, blade by blade (kernels._air_loads_qs)
             for r in range(r0, r1):
-                m = act[r % n_act]
-                b = r // n_act
-                bb = basis_all[m, b]
-                base = (r - r0) * n_st
-                kn._generalised_loads(b, sw_all[bb], sp_all[bb], fz_s[base:base + n_st], mom_s[base:base + n_st],
-                                      gen_all[m])
-        r0 = r1
+                m = pm[r]
+                b = pb[r]
+                q = r - r0
+                acc_e = ae0 if q == 0 else (ae1 if q == 1 else (ae2 if q == 2 else ae3))
+                acc_d = ad0 if q == 0 else (ad1 if q == 1 else (ad2 if q == 2 else ad3))
+                if not four:
+                    kn._modal_sums(e_all[m], ed_all[m], b, bb0, se_t, sed_t, off, acc_e, acc_d)
+                slope, phi, w_dot, phi_dot = acc_e[:n_st], acc_e[n_st:2 * n_st], acc_d[:n_st], acc_d[n_st:2 * n_st]
+                omega = omegas[m]
+                wind = winds[m]
+                v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
+                s_roll, c_roll = fm.sincos(rolls[m])
+                hub_rate = hub_hs[m] * rates[m]
+                psi_b = psis[m] + phase[b]
+                sin_p, cos_p = fm.sincos(psi_b)
+                windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
+                lv0, lv1, lv2_base = kn._level_air_velocity(p.gust, v_wod, cw, sw_, windward)
+                lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
+                lv2_base += vertical
+                theta_ctrl = coll + lon * cos_p + lat * sin_p
+                theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
+                base = q * n_st
+                for s in range(n_st):
+                    lv2 = lv2_base + lin * st_x[s]
+                    v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
+                    v2 = lv1 * s_roll + lv2 * c_roll
+                    r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
+                    r_up[base + s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
+                    r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
+                    r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
+            # 2. the section arithmetic over the chunk: the single run's fissioned loops
+            if nonlinear:
+                kn._qs_sections(True, n, kin, work, out, dr, table, consts)
+            else:
+                kn._qs_sections(False, n, kin, work, out, dr, table, consts)
+            # 3. generalised loads
+            if four:
+                _generalised_loads4(sw_all[bb0], sp_all[bb0], fz_s, mom_s, n_st, (g0, g1, g2, g3))
+                for q in range(4):
+                    m = pm[r0 + q]
+                    b = pb[r0 + q]
+                    g = g0 if q == 0 else (g1 if q == 1 else (g2 if q == 2 else g3))
+                    for k in range(n_modes):
+                        gen_all[m, b, k] = g[k]
+            else:
+                for r in range(r0, r1):
+                    base = (r - r0) * n_st
+                    kn._generalised_loads(pb[r], sw_all[bb0], sp_all[bb0], fz_s[base:base + n_st],
+                                          mom_s[base:base + n_st], gen_all[pm[r]])
+            r0 = r1
 
 
 @njit(cache=True, nogil=True)
@@ -394,8 +392,39 @@ def _acceleration_batch(act, n_act, e_all, ed_all, basis, oms, contact, damper, 
 
 
 @njit(cache=True, nogil=True)
+def _pair_order(act, n_act, basis, pm, pb, starts):
+    """The (member, blade) pairs of the members ``act[:n_act]`` grouped by their basis: group
+    ``g`` is ``pm[starts[g]:starts[g + 1]]``, ``pb[...]`` (blade-major, members in order).
+
+    A counting sort over the bases (``starts`` has two more elements than there are bases;
+    its first ``n_bases + 1`` are the groups' bounds on return).
+    The bases are fixed during an RK4 step, so the order serves its four stages; a chunk of
+    :func:`_air_loads_batch` then holds blades of one basis (a contact in one member's blade
+    no longer splits the chunk that holds it).
+    """
+    n_blades = basis.shape[1]
+    n_groups = starts.size - 2
+    for g in range(n_groups + 2):
+        starts[g] = 0
+    for j in range(n_act):
+        m = act[j]
+        for b in range(n_blades):
+            starts[basis[m, b] + 2] += 1
+    for g in range(2, n_groups + 2):
+        starts[g] += starts[g - 1]
+    # starts[g + 1]: the next free place of group g; ends at its end, the start of group g + 1
+    for b in range(n_blades):
+        for j in range(n_act):
+            m = act[j]
+            g = basis[m, b] + 1
+            pm[starts[g]] = m
+            pb[starts[g]] = b
+            starts[g] += 1
+
+
+@njit(cache=True, nogil=True)
 def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, eta_dot, basis, contact, damper,
-               winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, new_eta, new_dot):
+               winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot):
     """One classical RK4 step of the members ``act[:n_act]`` (``kernels._rk4_step`` of each, QS aero).
 
     Per member ``m``: step ``dts[m]``, rotor speeds ``om0s[m]`` -> ``om1s[m]``, azimuth
@@ -410,6 +439,8 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
     e_all, ed_all, gen_all = bufs[8], bufs[9], bufs[10]
     oms, psis, rolls, rates = stage_rows[0], stage_rows[1], stage_rows[2], stage_rows[3]
     winds = stage_rows[4:9].T
+    pm, pb, starts = pairs
+    _pair_order(act, n_act, basis, pm, pb, starts)
     for j in range(n_act):
         m = act[j]
         for b in range(n_blades):
@@ -435,7 +466,7 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
             rates[m] = rates3[m, roll_i]
             for c in range(5):
                 stage_rows[4 + c, m] = winds3[m, roll_i, c]
-        _air_loads_batch(act, n_act, e_all, ed_all, basis, oms, psis, rolls, rates, hub_hs, winds, p, geo,
+        _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, oms, psis, rolls, rates, hub_hs, winds, p, geo,
                          gen_all)
         for j in range(n_act):
             m = act[j]
@@ -524,6 +555,8 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
     kt = np.empty((struct[12].shape[0], n_modes, n_modes))
     damp_sq = np.empty((2, struct[12].shape[0], n_modes))
     rhs = np.empty(n_modes)
+    pairs = (np.empty(n_g * n_blades, dtype=np.int64), np.empty(n_g * n_blades, dtype=np.int64),
+             np.empty(struct[12].shape[0] + 2, dtype=np.int64))
     hinge = np.empty(n_blades)
     gap1 = np.empty(n_blades)
     tmp = np.empty((2, n_modes))
@@ -567,7 +600,7 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
         if n_act == 0:
             break
         _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, eta_dot, basis, contact, damper,
-                   winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, new_eta, new_dot)
+                   winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot)
         for j in range(n_act):
             m = act[j]
             kn._hinge_angle(new_eta[m], basis[m], hinge_all, hinge_off, hinge)
