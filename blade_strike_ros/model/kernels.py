@@ -33,6 +33,11 @@ Kernels
     with an event, :func:`_step_with_events`), or one ``simulate`` call each (the reference).
 
 All kernels release the GIL (``nogil``): a look-ahead in a thread runs beside the node.
+The per-stage kernels :func:`_rk4_step` and :func:`_air_loads_lb` are compiled without
+numba's reference counting (``_nrt=False``; they allocate nothing, their views live only
+inside the call and their arrays belong to the caller): with it, each call increfed and
+decrefed every array argument and per-blade view, atomic operations that took about 14 % of
+a Leishman-Beddoes run-up (perf profile, session 7). Same arithmetic, results bit for bit.
 
 Numerics: the same expressions in the same order as the numpy code where rounding is
 affected, except sums over modes and stations (loop order instead of einsum), cos/sin of the
@@ -436,7 +441,7 @@ LB_SCRATCH_ROWS = 2
 SCRATCH_ROWS = max(QS_SCRATCH_ROWS, LB_SCRATCH_ROWS)
 
 
-@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
 def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, st_r, st_x, st_dr, st_twist,
                   sw_all, sp_all, se_t, sed_t, off, table, lb_in, started, dt_s, lb_out, gen, vs):
     """Leishman-Beddoes air loads ``gen`` (B, k), vectorised across stations; the L-B state
@@ -813,7 +818,7 @@ def _next_contact(hinge, contact, droop_ext, flap_ext, droop, flap, tol, out):
     return changed
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _rk4_step(dt, om0, om1, psi0, rolls3, rates3, hub_h, eta, eta_dot, basis, contact, damper_on, winds3, p,
               geo, struct, lb, started, lb_out, work, scratch, new_eta, new_dot):
     """One classical RK4 step of all blades (``NumpyStepper.trial_step``, modal branch).
@@ -835,8 +840,10 @@ def _rk4_step(dt, om0, om1, psi0, rolls3, rates3, hub_h, eta, eta_dot, basis, co
     ed = work[9, :n_blades]
     gen = work[10, :n_blades]
     rhs = work[11, 2]
-    e[:, :] = eta
-    ed[:, :] = eta_dot
+    for b in range(n_blades):
+        for k in range(n_modes):
+            e[b, k] = eta[b, k]
+            ed[b, k] = eta_dot[b, k]
     for stage in range(4):
         frac = 0.0 if stage == 0 else (1.0 if stage == 3 else 0.5)
         if stage > 0:
