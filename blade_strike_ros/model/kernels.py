@@ -441,31 +441,273 @@ LB_SCRATCH_ROWS = 2
 SCRATCH_ROWS = max(QS_SCRATCH_ROWS, LB_SCRATCH_ROWS)
 
 
+#: Rows of :func:`_lb_sections` (work) and the L-B state rows it updates (:data:`LB_FIELDS`).
+LB_WORK_ROWS = 28
+#: Elements (blade x station) of one pass of the Leishman-Beddoes section loops (as
+#: :data:`QS_ROW`): ``LB_ROW // S`` whole blades per pass (all three of the H-46 at the default
+#: 16 stations).
+LB_ROW = MAX_STATIONS
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, c):
+    """Leishman-Beddoes section loads of ``n`` elements (blade stations) in flat rows, and
+    their L-B state advanced by ``dt_s``.
+
+    The physics of ``aero/leishman_beddoes.py`` (Leishman & Beddoes 1989, in its discrete
+    form with ``ds = 2 V dt / c``: attached-flow indicial response, eqs. 14-16 pressure lag,
+    eqs. 17-20 separation point f'', eqs. 23-25 leading-edge vortex) and the strip theory of
+    the paper's aerodynamics section (eqs. 17-19), with the approximations of
+    :mod:`~blade_strike_ros.model.fastmath`. Inlined; ``zero_step`` a constant at each call:
+    True for the first RK4 stage, whose state advance is over ``dt_s = 0`` (``ds = 0``: every
+    deficiency factor ``exp(-k ds)`` is 1 exactly and no pitch rate is "fast", so they are not
+    computed). Inputs ``kin`` = (u_t, u_p, theta, theta_dot) rows, ``dr`` the elements'
+    widths; ``state`` the 11 L-B state rows (fields of ``LeishmanBeddoesState``), read and
+    overwritten with the state after ``dt_s``; outputs ``out`` = (f_z dr, moment dr); ``work``
+    :data:`LB_WORK_ROWS` rows of intermediates; ``table`` the static (cl, cd, cm) table; ``c``
+    the constants in the order unpacked below. The arithmetic of one station is split into
+    short loops over the elements with rows in between (loop fission: each loop vectorises and
+    is short enough for the core to overlap its iterations; one fused loop was some 470
+    instructions and a dependency chain of ~250 cycles per vector of stations, bound by the
+    re-order buffer):
+
+    1. sin/cos of theta, the chordwise and normal velocities, the speed;
+    2. alpha at 3/4 chord; 3. alpha (:func:`~blade_strike_ros.model.fastmath.atan2`);
+    4. load factors (kq, q c, cos/sin of the flow angle, apparent-mass terms), static-table
+       weight w and position, the L-B inputs alpha (clipped), gate = 1 - w, ds, beta^2 ds;
+    5. attached flow (fields 0-4: alpha, X, Y, cn_c, D_p) and the separation lag factor
+       ``E = exp(-ds / (4 Tf))``, whose powers E, E^2, E^4 are the factors at the rates
+       ``1 / (2 Tf)``, ``1 / Tf``, ``2 / Tf`` (reattachment, separation, vortex on the chord):
+       one exponential off the dependency chain instead of one after the rate is known;
+    6. the separation point f' and the vortex timing (fields 9, 10: tau_v, dynamic);
+    7. the f'' lag, cn_f, cc and the vortex lift (fields 5-8: f', D_f, c_v, cn_v);
+    8. cm_f and the vortex moment; 9. f_z and the moment;
+    10. scalar: the static-table blend where w > 0 (a gather, as in :func:`_qs_sections`).
+    """
+    r_ut, r_up, r_th, r_thd = kin
+    (r_cth, r_uc, r_un, r_sp, r_a34, r_al, r_kq, r_qc, r_ca, r_sa, r_nz, r_nm, r_w, r_pos, r_ain, r_gate, r_ds,
+     r_bds, r_da, r_ae, r_cn, r_e, r_hv, r_fp, r_inv, r_dyn, r_f2, r_cm) = work
+    st0, st1, st2, st3, st4, st5, st6, st7, st8, st9, st10 = state
+    fz_s, mom_s = out
+    (pitch_arm, v_low, inv_speed_width, a_lo, a_hi, inv_alpha_width, alpha0, alpha1, inv_s1, inv_s2, cna, eta_c,
+     cd0, cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi, a1, a2, half_b1, half_b2, half_inv_tp,
+     half_inv_tv, quarter_inv_tf, cn1, r0, dalpha1, x_cp, tvl, inv_tvl, two_over_c, inv_sound) = c
+    n_tab = table.shape[1]
+    for i in range(n):
+        u_t = r_ut[i]
+        u_p = r_up[i]
+        sth, cth = fm.sincos(r_th[i])
+        r_cth[i] = cth
+        r_uc[i] = u_t * cth + u_p * sth
+        r_un[i] = u_t * sth - u_p * cth
+        r_sp[i] = math.sqrt(u_t * u_t + u_p * u_p)
+    for i in range(n):
+        r_a34[i] = fm.atan2(r_un[i] + r_thd[i] * pitch_arm, r_uc[i])
+    for i in range(n):
+        r_al[i] = fm.atan2(r_un[i], r_uc[i])
+    for i in range(n):
+        theta_dot = r_thd[i]
+        u_chord = r_uc[i]
+        speed = r_sp[i]
+        moving = speed > 0.0
+        inv_speed = 1.0 / (speed if moving else 1.0)
+        kq = hrc * speed
+        r_kq[i] = kq
+        r_qc[i] = kq * speed
+        r_ca[i] = u_chord * inv_speed if moving else 1.0
+        r_sa[i] = r_un[i] * inv_speed if moving else 0.0
+        r_nz[i] = app_mass * (u_chord * theta_dot) * r_cth[i]
+        r_nm[i] = -app_mass * u_chord * pitch_arm * theta_dot
+        alpha = r_al[i]
+        w_speed = 1.0 - _smoothstep(speed, v_low, inv_speed_width)
+        w_alpha = _smoothstep(abs(alpha), a_lo, inv_alpha_width)
+        w = 1.0 - (1.0 - w_alpha) * (1.0 - w_speed)
+        r_w[i] = w
+        wrapped = alpha + math.pi
+        r_pos[i] = (wrapped - two_pi if wrapped >= two_pi else wrapped) * tab_scale
+        r_ain[i] = _clip(r_a34[i], -a_hi, a_hi)
+        r_gate[i] = 1.0 - w
+        ds = (max(speed, v_low) * dt_s) * two_over_c
+        mach = min(speed * inv_sound, 0.9)
+        r_ds[i] = ds
+        r_bds[i] = (1.0 - mach * mach) * ds
+    # 5. attached flow: indicial lag states X, Y (b1, b2) and the pressure lag D_p (Tp); the
+    # lag factors of f'' and of the vortex lift
+    for i in range(n):
+        alpha_in = r_ain[i]
+        gate = r_gate[i]
+        ds = r_ds[i]
+        bds = r_bds[i]
+        alpha_prev = st0[i] if started else alpha_in
+        d_alpha = (alpha_in - alpha_prev) * gate
+        # exp(-x) as the square of exp(-x / 2), which is the sqrt(exp(-x)) the state needs
+        if zero_step:
+            h1 = 1.0
+            h2 = 1.0
+            hp = 1.0
+            r_e[i] = 1.0
+            r_hv[i] = 1.0
+        else:
+            h1 = fm.exp(-half_b1 * bds)
+            h2 = fm.exp(-half_b2 * bds)
+            hp = fm.exp(-ds * half_inv_tp)
+            r_e[i] = fm.exp(-ds * quarter_inv_tf)
+            r_hv[i] = fm.exp(-ds * half_inv_tv)
+        x1 = st1[i] * (h1 * h1) + a1 * d_alpha * h1
+        x2 = st2[i] * (h2 * h2) + a2 * d_alpha * h2
+        alpha_e = alpha_in - x1 - x2 - alpha0
+        cn_c = cna * alpha_e
+        cn_c_prev = st3[i] if started else cn_c
+        d_p = st4[i] * (hp * hp) + (cn_c - cn_c_prev) * gate * hp
+        st0[i] = alpha_in
+        st1[i] = x1
+        st2[i] = x2
+        st3[i] = cn_c
+        st4[i] = d_p
+        r_da[i] = d_alpha
+        r_ae[i] = alpha_e
+        r_cn[i] = cn_c - d_p
+    # 6. separation point f' (shifted by dalpha1 after a dynamic stall) and the vortex timing
+    for i in range(n):
+        ds = r_ds[i]
+        d_alpha = r_da[i]
+        cn_prime = r_cn[i]
+        stalled = abs(cn_prime) > cn1
+        dynamic_prev = st10[i] if started else 0.0
+        if zero_step:
+            dynamic = stalled and dynamic_prev > 0.5
+        else:
+            fast = ds > 0.0 and abs(d_alpha) >= r0 * ds
+            dynamic = stalled and (dynamic_prev > 0.5 or fast)
+        abs_a = abs(cn_prime / cna + alpha0 - alpha0) + (dalpha1 if dynamic else 0.0)
+        below = abs_a <= alpha1
+        ex = fm.exp(min(abs_a - alpha1, 0.0) * inv_s1 if below else min(alpha1 - abs_a, 0.0) * inv_s2)
+        r_fp[i] = 1.0 - 0.3 * ex if below else 0.04 + 0.66 * ex
+        tau_prev = st9[i]
+        running = stalled or (tau_prev > 0.0 and tau_prev < tvl)
+        tau_v = tau_prev + ds * r_gate[i] if running else 0.0
+        tau_v = 0.0 if (stalled and tau_v > 2.0 * tvl) else tau_v
+        r_inv[i] = 1.0 if (tau_v > 0.0 and tau_v <= tvl) else 0.0
+        r_dyn[i] = 1.0 if dynamic else 0.0
+        st9[i] = tau_v
+        st10[i] = 1.0 if dynamic else 0.0
+    # 7. the f'' lag (Tf: doubled while reattaching, halved with the vortex on the chord), the
+    # normal and chord forces, the vortex lift
+    for i in range(n):
+        alpha_in = r_ain[i]
+        gate = r_gate[i]
+        d_alpha = r_da[i]
+        alpha_e = r_ae[i]
+        f_prime = r_fp[i]
+        in_vortex = r_inv[i] > 0.5
+        f_prime_prev = st5[i] if started else f_prime
+        d_f_prev = st6[i] if started else 0.0
+        f2_prev = _clip(f_prime_prev - d_f_prev, 0.02, 1.0)
+        e1 = r_e[i]
+        e2 = e1 * e1
+        hf = e1 if f_prime > f2_prev else (e2 * e2 if in_vortex else e2)
+        d_f = d_f_prev * (hf * hf) + (f_prime - f_prime_prev) * gate * hf
+        f2 = _clip(f_prime - d_f, 0.02, 1.0)
+        hold = r_dyn[i] > 0.5 and alpha_in * d_alpha < 0.0 and f2 > f2_prev
+        f2 = f2_prev if hold else f2
+        d_f = f_prime - f2_prev if hold else d_f
+        sqrt_f2 = math.sqrt(f2)
+        k_n = 0.25 * (1.0 + sqrt_f2) * (1.0 + sqrt_f2)
+        cn_f = cna * alpha_e * k_n
+        cn_c = st3[i]
+        c_v = cn_c * (1.0 - k_n)
+        c_v_prev = st7[i] if started else c_v
+        hv = r_hv[i]
+        ev = hv * hv
+        building = in_vortex and (alpha_in * d_alpha >= 0.0)
+        cn_v_prev = st8[i]
+        cn_v = (cn_v_prev * ev + (c_v - c_v_prev) * gate * hv if building
+                else cn_v_prev * (ev if in_vortex else ev * ev))
+        st5[i] = f_prime
+        st6[i] = d_f
+        st7[i] = c_v
+        st8[i] = cn_v
+        r_f2[i] = f2
+        r_cm[i] = cn_f
+        r_cn[i] = cn_f + cn_v
+        r_ae[i] = eta_c * cna * alpha_e * alpha_e * sqrt_f2
+    # 8. cm_f (Kirchhoff) and the vortex moment: cm into r_da
+    for i in range(n):
+        f2 = r_f2[i]
+        cn_f = r_cm[i]
+        sin_f, _ = fm.sincos(math.pi * f2 * f2)
+        cm_f = cm0 + cn_f * (k0 + k1 * (1.0 - f2) + k2 * sin_f)
+        tau_v = st9[i]
+        ph = min(tau_v * inv_tvl, 1.0) if r_inv[i] > 0.5 else 1.0
+        _, cos_ph = fm.sincos(math.pi * ph)
+        r_da[i] = cm_f - x_cp * (1.0 - cos_ph) * st8[i]
+    # 9. section loads (SectionCore.finish, f_z and the moment)
+    for i in range(n):
+        cn = r_cn[i]
+        cc = r_ae[i]
+        ca = r_ca[i]
+        sa = r_sa[i]
+        cl = cn * ca + cc * sa
+        cd = cd0 + cn * sa - cc * ca
+        kq = r_kq[i]
+        f_z = kq * (cl * r_ut[i] - cd * r_up[i]) + r_nz[i]
+        moment = r_qc[i] * (chord * r_da[i] + ea_arm * (cl * ca + cd * sa)) + r_nm[i]
+        fz_s[i] = f_z * dr[i]
+        mom_s[i] = moment * dr[i]
+    # 10. the static table where its weight w > 0 (airfoil.static_lookup), scalar
+    for i in range(n):
+        w = r_w[i]
+        if w == 0.0:
+            continue
+        cn = r_cn[i]
+        cc = r_ae[i]
+        ca = r_ca[i]
+        sa = r_sa[i]
+        cl_m = cn * ca + cc * sa
+        cd_m = cd0 + cn * sa - cc * ca
+        cm_m = r_da[i]
+        position = r_pos[i]
+        index = min(int(position), n_tab - 2)
+        frac = position - index
+        cl = cl_m + w * (table[0, index] + (table[0, index + 1] - table[0, index]) * frac - cl_m)
+        cd = cd_m + w * (table[1, index] + (table[1, index + 1] - table[1, index]) * frac - cd_m)
+        cm = cm_m + w * (table[2, index] + (table[2, index + 1] - table[2, index]) * frac - cm_m)
+        kq = r_kq[i]
+        f_z = kq * (cl * r_ut[i] - cd * r_up[i]) + r_nz[i]
+        moment = r_qc[i] * (chord * cm + ea_arm * (cl * ca + cd * sa)) + r_nm[i]
+        fz_s[i] = f_z * dr[i]
+        mom_s[i] = moment * dr[i]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def lb_constants(p, tab_scale):
+    """The constants tuple ``c`` of :func:`_lb_sections` from the kernel parameters ``p``."""
+    a_ = p.aero
+    v_low = a_.v_low
+    return (a_.pitch_arm, v_low, 1.0 / (2.0 * v_low - v_low), a_.alpha_low, a_.alpha_high,
+            1.0 / (a_.alpha_high - a_.alpha_low), a_.alpha0, a_.alpha1, 1.0 / a_.s1, 1.0 / a_.s2, a_.cn_alpha, a_.eta,
+            a_.cd0, a_.cm0, a_.k0, a_.k1, a_.k2, a_.half_rho_chord, a_.apparent_mass, a_.chord, a_.ea_arm, tab_scale,
+            2.0 * math.pi, a_.a1, a_.a2, 0.5 * a_.b1, 0.5 * a_.b2, 0.5 / a_.tp, 0.5 / a_.tv, 0.25 / a_.tf, a_.cn1,
+            a_.r0, a_.dalpha1, a_.x_cp, a_.tvl, 1.0 / a_.tvl, a_.two_over_c, a_.inv_sound)
+
+
 @njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
 def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, st_r, st_x, st_dr, st_twist,
                   sw_all, sp_all, se_t, sed_t, off, table, lb_in, started, dt_s, lb_out, gen, vs):
-    """Leishman-Beddoes air loads ``gen`` (B, k), vectorised across stations; the L-B state
-    after ``dt_s`` goes to ``lb_out`` (11, B, S).
+    """Leishman-Beddoes air loads ``gen`` (B, k), vectorised across blades x stations; the L-B
+    state after ``dt_s`` goes to ``lb_out`` (11, B, S).
 
-    The physics of ``NumpyStepper`` for ``p.aero.model`` 2 (``aero/leishman_beddoes.py``:
-    attached-flow indicial response, separation point f'', leading-edge vortex) with the
-    approximations of :mod:`blade_strike_ros.model.fastmath` (<= 1e-15 vs libm, tested) and
-    every branch a select, in short station loops per blade (each vectorised) with rows on the
-    kernel's stack in between (:func:`_stack_row`: no run-time alias checks; with heap rows
-    their number, about W (W - 1) / 2 + W R for W written and R read rows, stopped the
-    vectorisation above about 128 or sent the loop to its scalar copy at run time); the
-    11-field state is copied onto the stack, updated in place and copied out to ``lb_out``:
+    The physics of ``NumpyStepper`` for ``p.aero.model`` 2 (``aero/leishman_beddoes.py``), in
+    passes of whole blades (:data:`LB_ROW` ``// S`` per pass, all three of the H-46 in one)
+    with flat blade x station rows on the kernel's stack (:func:`_stack_row`: no run-time alias
+    checks):
 
-    1. :func:`_modal_sums`;
-    2. kinematics: u_t, u_p, theta, theta_dot;
-    3. section loads' factors (kq, q_c, cos/sin of the flow angle, apparent-mass force and
-       moment), flow angles, static-table weight w and position, the L-B inputs alpha,
-       gate = 1 - w, ds and beta^2 ds;
-    4. attached flow (state fields 0-4: alpha, X, Y, cn_c, D_p);
-    5. separation and vortex (fields 5-10: f', D_f, c_v, cn_v, tau_v, dynamic) into cn, cc, cm;
-    6. f_z and the moment;
-    7. scalar: the static-table blend where w > 0 (a gather, as in :func:`_air_loads_qs`);
-    8. :func:`_generalised_loads`.
+    1. per blade: :func:`_modal_sums`, the blade's air velocity (eqs. 10-11,
+       :func:`_level_air_velocity`) and control pitch, its stations' u_t, u_p, theta,
+       theta_dot and L-B state (from ``lb_in``) into the rows;
+    2. :func:`_lb_sections` over the pass's elements (``dt_s == 0``, the first RK4 stage:
+       its specialisation without the deficiency exponentials);
+    3. per blade: the state rows to ``lb_out``, :func:`_generalised_loads`.
 
     ``vs``: scratch (>= :data:`LB_SCRATCH_ROWS`, 2 S).
     """
@@ -474,230 +716,80 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     gen[:, :] = 0.0
     if p.aero.on == 0.0:
         return
-    a_ = p.aero
     gust = p.gust.kind
     v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
     s_roll, c_roll = fm.sincos(roll)
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
-    hrc, pitch_arm, ea_arm, app_mass = a_.half_rho_chord, a_.pitch_arm, a_.ea_arm, a_.apparent_mass
-    chord, v_low = a_.chord, a_.v_low
-    a_lo, a_hi = a_.alpha_low, a_.alpha_high
-    alpha0, cna, alpha1, s1, s2 = a_.alpha0, a_.cn_alpha, a_.alpha1, a_.s1, a_.s2
-    cd0, cm0, k0, k1, k2, eta_c = a_.cd0, a_.cm0, a_.k0, a_.k1, a_.k2, a_.eta
-    b1, b2, a1, a2, tp, tf, tv, tvl = a_.b1, a_.b2, a_.a1, a_.a2, a_.tp, a_.tf, a_.tv, a_.tvl
-    cn1, r0, dalpha1, x_cp = a_.cn1, a_.r0, a_.dalpha1, a_.x_cp
-    two_over_c, inv_sound = a_.two_over_c, a_.inv_sound
     n_tab = table.shape[1]
-    tab_scale = (n_tab - 1) / (2.0 * math.pi)
-    two_pi = 2.0 * math.pi
-    inv_speed_width = 1.0 / (2.0 * v_low - v_low)
-    inv_alpha_width = 1.0 / (a_hi - a_lo)
-    inv_s1 = 1.0 / s1
-    inv_s2 = 1.0 / s2
-    inv_tvl = 1.0 / tvl
-    rate_up, rate_vortex, rate_down = 0.5 / tf, 2.0 / tf, 1.0 / tf
-    half_b1, half_b2, half_inv_tp, half_inv_tv = 0.5 * b1, 0.5 * b2, 0.5 / tp, 0.5 / tv
+    consts = lb_constants(p, (n_tab - 1) / (2.0 * math.pi))
     if n_st > MAX_STATIONS:
         raise ValueError("_air_loads_lb: more than MAX_STATIONS stations")
     acc_e, acc_d = vs[0], vs[1]
-    # the station rows on the stack (distinct objects to LLVM: no run-time alias checks)
-    r_ut, r_up, r_th, r_thd = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    r_kq, r_qc, r_ca, r_sa = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    r_nz, r_nm, r_w, r_pos = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    r_ain, r_gate, r_ds, r_bds = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    r_da, r_ae, r_cn = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    fz_s, mom_s = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    # the L-B state of one blade (fields 0-10), copied in and out around the station loops
-    st0, st1, st2, st3 = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    st4, st5, st6, st7 = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
-    st8, st9, st10 = _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS), _stack_row(MAX_STATIONS)
+    # the rows on the stack (distinct objects to LLVM: no run-time alias checks), LB_ROW each
+    r_ut, r_up, r_th, r_thd = _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW)
+    kin = (r_ut, r_up, r_th, r_thd)
+    work = (_stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW),
+            _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW),
+            _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW),
+            _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW),
+            _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW),
+            _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW))
+    st0, st1, st2, st3 = _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW)
+    st4, st5, st6, st7 = _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW)
+    st8, st9, st10 = _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW)
+    state = (st0, st1, st2, st3, st4, st5, st6, st7, st8, st9, st10)
+    fz_s, mom_s = _stack_row(LB_ROW), _stack_row(LB_ROW)
+    out = (fz_s, mom_s)
+    dr = _stack_row(LB_ROW)
+    per_pass = max(1, LB_ROW // n_st)
+    for k in range(min(per_pass, n_blades)):
+        for s in range(n_st):
+            dr[k * n_st + s] = st_dr[s]
     hub_rate = hub_h * rate
-    for b in range(n_blades):
-        bb = basis[b]
-        psi_b = psi + phase[b]
-        sin_p, cos_p = fm.sincos(psi_b)
-        windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
-        lv0, lv1, lv2_base = _level_air_velocity(p.gust, v_wod, cw, sw_, windward)
-        lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
-        lv2_base += vertical
-        theta_ctrl = coll + lon * cos_p + lat * sin_p
-        theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
-        _modal_sums(e, ed, b, bb, se_t, sed_t, off, acc_e, acc_d)
-        slope = acc_e[:n_st]
-        phi = acc_e[n_st:]
-        w_dot = acc_d[:n_st]
-        phi_dot = acc_d[n_st:]
-        # 2. kinematics (environment.gust_air_velocity with roll, SectionCore.kinematics)
-        for s in range(n_st):
-            lv2 = lv2_base + lin * st_x[s]
-            v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
-            v2 = lv1 * s_roll + lv2 * c_roll
-            r_ut[s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
-            r_up[s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
-            r_th[s] = theta_ctrl + st_twist[s] + phi[s]
-            r_thd[s] = theta_ctrl_dot + phi_dot[s]
-        # 3. load factors, flow angles, static-table weight and position, L-B inputs
-        for s in range(n_st):
-            u_t = r_ut[s]
-            u_p = r_up[s]
-            theta_dot = r_thd[s]
-            sth, cth = fm.sincos(r_th[s])
-            u_chord = u_t * cth + u_p * sth
-            u_normal = u_t * sth - u_p * cth
-            speed = math.sqrt(u_t * u_t + u_p * u_p)
-            moving = speed > 0.0
-            inv_speed = 1.0 / (speed if moving else 1.0)
-            kq = hrc * speed
-            r_kq[s] = kq
-            r_qc[s] = kq * speed
-            r_ca[s] = u_chord * inv_speed if moving else 1.0
-            r_sa[s] = u_normal * inv_speed if moving else 0.0
-            r_nz[s] = app_mass * (u_chord * theta_dot) * cth
-            r_nm[s] = -app_mass * u_chord * pitch_arm * theta_dot
-            alpha_34 = fm.atan2(u_normal + theta_dot * pitch_arm, u_chord)
-            alpha = fm.atan2(u_normal, u_chord)
-            w_speed = 1.0 - _smoothstep(speed, v_low, inv_speed_width)
-            w_alpha = _smoothstep(abs(alpha), a_lo, inv_alpha_width)
-            w = 1.0 - (1.0 - w_alpha) * (1.0 - w_speed)
-            r_w[s] = w
-            wrapped = alpha + math.pi
-            r_pos[s] = (wrapped - two_pi if wrapped >= two_pi else wrapped) * tab_scale
-            r_ain[s] = _clip(alpha_34, -a_hi, a_hi)
-            r_gate[s] = 1.0 - w
-            ds = (max(speed, v_low) * dt_s) * two_over_c
-            mach = min(speed * inv_sound, 0.9)
-            r_ds[s] = ds
-            r_bds[s] = (1.0 - mach * mach) * ds
-        # the state of the blade, updated in place on the stack
-        for s in range(n_st):
-            st0[s], st1[s], st2[s], st3[s] = lb_in[0, b, s], lb_in[1, b, s], lb_in[2, b, s], lb_in[3, b, s]
-            st4[s], st5[s], st6[s], st7[s] = lb_in[4, b, s], lb_in[5, b, s], lb_in[6, b, s], lb_in[7, b, s]
-            st8[s], st9[s], st10[s] = lb_in[8, b, s], lb_in[9, b, s], lb_in[10, b, s]
-        # 4. attached flow: indicial lag states X, Y (b1, b2) and the pressure lag D_p (Tp)
-        for s in range(n_st):
-            alpha_in = r_ain[s]
-            gate = r_gate[s]
-            ds = r_ds[s]
-            bds = r_bds[s]
-            alpha_prev = st0[s] if started else alpha_in
-            d_alpha = (alpha_in - alpha_prev) * gate
-            # exp(-x) as the square of exp(-x / 2), which is the sqrt(exp(-x)) the state needs
-            h1 = fm.exp(-half_b1 * bds)
-            h2 = fm.exp(-half_b2 * bds)
-            x1 = st1[s] * (h1 * h1) + a1 * d_alpha * h1
-            x2 = st2[s] * (h2 * h2) + a2 * d_alpha * h2
-            alpha_e = alpha_in - x1 - x2 - alpha0
-            cn_c = cna * alpha_e
-            cn_c_prev = st3[s] if started else cn_c
-            hp = fm.exp(-ds * half_inv_tp)
-            d_p = st4[s] * (hp * hp) + (cn_c - cn_c_prev) * gate * hp
-            st0[s] = alpha_in
-            st1[s] = x1
-            st2[s] = x2
-            st3[s] = cn_c
-            st4[s] = d_p
-            r_da[s] = d_alpha
-            r_ae[s] = alpha_e
-            r_cn[s] = cn_c - d_p
-        # 5. separation point f'' (Tf; shifted by dalpha1 after a dynamic stall) and vortex lift;
-        # cn, cc and cm overwrite cn', alpha_e and d_alpha (rows r_cn, r_ae, r_da)
-        for s in range(n_st):
-            alpha_in = r_ain[s]
-            gate = r_gate[s]
-            ds = r_ds[s]
-            d_alpha = r_da[s]
-            alpha_e = r_ae[s]
-            cn_prime = r_cn[s]
-            cn_c = st3[s]
-            stalled = abs(cn_prime) > cn1
-            dynamic_prev = st10[s] if started else 0.0
-            fast = ds > 0.0 and abs(d_alpha) >= r0 * ds
-            dynamic = stalled and (dynamic_prev > 0.5 or fast)
-            abs_a = abs(cn_prime / cna + alpha0 - alpha0) + (dalpha1 if dynamic else 0.0)
-            below = abs_a <= alpha1
-            ex = fm.exp(min(abs_a - alpha1, 0.0) * inv_s1 if below else min(alpha1 - abs_a, 0.0) * inv_s2)
-            f_prime = 1.0 - 0.3 * ex if below else 0.04 + 0.66 * ex
-            tau_prev = st9[s]
-            running = stalled or (tau_prev > 0.0 and tau_prev < tvl)
-            tau_v = tau_prev + ds * gate if running else 0.0
-            tau_v = 0.0 if (stalled and tau_v > 2.0 * tvl) else tau_v
-            in_vortex = tau_v > 0.0 and tau_v <= tvl
-            f_prime_prev = st5[s] if started else f_prime
-            d_f_prev = st6[s] if started else 0.0
-            f2_prev = _clip(f_prime_prev - d_f_prev, 0.02, 1.0)
-            f_rate = rate_up if f_prime > f2_prev else (rate_vortex if in_vortex else rate_down)
-            hf = fm.exp(-ds * (0.5 * f_rate))
-            d_f = d_f_prev * (hf * hf) + (f_prime - f_prime_prev) * gate * hf
-            f2 = _clip(f_prime - d_f, 0.02, 1.0)
-            hold = dynamic and alpha_in * d_alpha < 0.0 and f2 > f2_prev
-            f2 = f2_prev if hold else f2
-            d_f = f_prime - f2_prev if hold else d_f
-            sqrt_f2 = math.sqrt(f2)
-            k_n = 0.25 * (1.0 + sqrt_f2) * (1.0 + sqrt_f2)
-            cn_f = cna * alpha_e * k_n
-            cc = eta_c * cna * alpha_e * alpha_e * sqrt_f2
-            sin_f, _ = fm.sincos(math.pi * f2 * f2)
-            cm_f = cm0 + cn_f * (k0 + k1 * (1.0 - f2) + k2 * sin_f)
-            c_v = cn_c * (1.0 - k_n)
-            c_v_prev = st7[s] if started else c_v
-            hv = fm.exp(-ds * half_inv_tv)
-            ev = hv * hv
-            building = in_vortex and (alpha_in * d_alpha >= 0.0)
-            cn_v_prev = st8[s]
-            cn_v = (cn_v_prev * ev + (c_v - c_v_prev) * gate * hv if building
-                    else cn_v_prev * (ev if in_vortex else ev * ev))
-            ph = min(tau_v * inv_tvl, 1.0) if in_vortex else 1.0
-            _, cos_ph = fm.sincos(math.pi * ph)
-            st5[s] = f_prime
-            st6[s] = d_f
-            st7[s] = c_v
-            st8[s] = cn_v
-            st9[s] = tau_v
-            st10[s] = 1.0 if dynamic else 0.0
-            r_cn[s] = cn_f + cn_v
-            r_ae[s] = cc
-            r_da[s] = cm_f - x_cp * (1.0 - cos_ph) * cn_v
-        for s in range(n_st):
-            lb_out[0, b, s], lb_out[1, b, s], lb_out[2, b, s], lb_out[3, b, s] = st0[s], st1[s], st2[s], st3[s]
-            lb_out[4, b, s], lb_out[5, b, s], lb_out[6, b, s], lb_out[7, b, s] = st4[s], st5[s], st6[s], st7[s]
-            lb_out[8, b, s], lb_out[9, b, s], lb_out[10, b, s] = st8[s], st9[s], st10[s]
-        # 6. section loads (SectionCore.finish, f_z and the moment)
-        for s in range(n_st):
-            cn = r_cn[s]
-            cc = r_ae[s]
-            ca = r_ca[s]
-            sa = r_sa[s]
-            cl = cn * ca + cc * sa
-            cd = cd0 + cn * sa - cc * ca
-            kq = r_kq[s]
-            f_z = kq * (cl * r_ut[s] - cd * r_up[s]) + r_nz[s]
-            moment = r_qc[s] * (chord * r_da[s] + ea_arm * (cl * ca + cd * sa)) + r_nm[s]
-            fz_s[s] = f_z * st_dr[s]
-            mom_s[s] = moment * st_dr[s]
-        # 7. the static table where its weight w > 0 (airfoil.static_lookup), scalar
-        for s in range(n_st):
-            w = r_w[s]
-            if w == 0.0:
-                continue
-            cn = r_cn[s]
-            cc = r_ae[s]
-            ca = r_ca[s]
-            sa = r_sa[s]
-            cl_m = cn * ca + cc * sa
-            cd_m = cd0 + cn * sa - cc * ca
-            cm_m = r_da[s]
-            position = r_pos[s]
-            index = min(int(position), n_tab - 2)
-            frac = position - index
-            cl = cl_m + w * (table[0, index] + (table[0, index + 1] - table[0, index]) * frac - cl_m)
-            cd = cd_m + w * (table[1, index] + (table[1, index + 1] - table[1, index]) * frac - cd_m)
-            cm = cm_m + w * (table[2, index] + (table[2, index + 1] - table[2, index]) * frac - cm_m)
-            kq = r_kq[s]
-            f_z = kq * (cl * r_ut[s] - cd * r_up[s]) + r_nz[s]
-            moment = r_qc[s] * (chord * cm + ea_arm * (cl * ca + cd * sa)) + r_nm[s]
-            fz_s[s] = f_z * st_dr[s]
-            mom_s[s] = moment * st_dr[s]
-        _generalised_loads(b, sw_all[bb], sp_all[bb], fz_s, mom_s, gen)
+    b0 = 0
+    while b0 < n_blades:
+        b1 = min(b0 + per_pass, n_blades)
+        for b in range(b0, b1):
+            bb = basis[b]
+            psi_b = psi + phase[b]
+            sin_p, cos_p = fm.sincos(psi_b)
+            windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
+            lv0, lv1, lv2_base = _level_air_velocity(p.gust, v_wod, cw, sw_, windward)
+            lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
+            lv2_base += vertical
+            theta_ctrl = coll + lon * cos_p + lat * sin_p
+            theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
+            _modal_sums(e, ed, b, bb, se_t, sed_t, off, acc_e, acc_d)
+            base = (b - b0) * n_st
+            # kinematics (environment.gust_air_velocity with roll, SectionCore.kinematics)
+            for s in range(n_st):
+                lv2 = lv2_base + lin * st_x[s]
+                v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
+                v2 = lv1 * s_roll + lv2 * c_roll
+                r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
+                r_up[base + s] = -v2 + acc_d[s] + (lv0 * cos_p + v1 * sin_p) * acc_e[s]
+                r_th[base + s] = theta_ctrl + st_twist[s] + acc_e[n_st + s]
+                r_thd[base + s] = theta_ctrl_dot + acc_d[n_st + s]
+            for s in range(n_st):
+                st0[base + s], st1[base + s], st2[base + s] = lb_in[0, b, s], lb_in[1, b, s], lb_in[2, b, s]
+                st3[base + s], st4[base + s], st5[base + s] = lb_in[3, b, s], lb_in[4, b, s], lb_in[5, b, s]
+                st6[base + s], st7[base + s], st8[base + s] = lb_in[6, b, s], lb_in[7, b, s], lb_in[8, b, s]
+                st9[base + s], st10[base + s] = lb_in[9, b, s], lb_in[10, b, s]
+        n = (b1 - b0) * n_st
+        if dt_s == 0.0:
+            _lb_sections(True, n, started, dt_s, kin, work, state, out, dr, table, consts)
+        else:
+            _lb_sections(False, n, started, dt_s, kin, work, state, out, dr, table, consts)
+        for b in range(b0, b1):
+            base = (b - b0) * n_st
+            for s in range(n_st):
+                lb_out[0, b, s], lb_out[1, b, s], lb_out[2, b, s] = st0[base + s], st1[base + s], st2[base + s]
+                lb_out[3, b, s], lb_out[4, b, s], lb_out[5, b, s] = st3[base + s], st4[base + s], st5[base + s]
+                lb_out[6, b, s], lb_out[7, b, s], lb_out[8, b, s] = st6[base + s], st7[base + s], st8[base + s]
+                lb_out[9, b, s], lb_out[10, b, s] = st9[base + s], st10[base + s]
+            _generalised_loads(b, sw_all[basis[b]], sp_all[basis[b]], fz_s[base:base + n_st], mom_s[base:base + n_st],
+                               gen)
+        b0 = b1
 
 
 @njit(cache=True, nogil=True)
