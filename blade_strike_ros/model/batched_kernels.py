@@ -10,8 +10,9 @@ shapes, stiffness at the rotor speed) and its loops run over more elements:
    step length and rotor speeds) and settles its contacts (as ``_step_with_events`` does;
    :func:`~blade_strike_ros.model.kernels._switch_bases` where one changes);
 2. one batched RK4 trial step of all active members (:func:`_rk4_batch`): the quasi-steady
-   section arithmetic (:func:`_air_loads_batch`) runs over chunks of four blades (blade-major
-   over the members, so a chunk's blades mostly share their mode set) x stations through the
+   section arithmetic (:func:`_air_loads_batch`) runs over chunks of four blades (the
+   members' blades grouped by mode set once per step, :func:`_pair_order`, so a chunk's blades
+   share their mode set whatever the contacts) x stations through the
    single run's fissioned section loops
    (:func:`~blade_strike_ros.model.kernels._qs_sections`, rows on the kernel's stack: each loop
    vectorises and keeps many independent elements in flight); one pass of the modal sums and of the
@@ -176,16 +177,18 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
     ``omegas[m]``, azimuth ``psis[m]``, roll ``rolls[m]`` and rate ``rates[m]``, hub height
     ``hub_hs[m]`` and wind vector ``winds[m]`` (5,). The physics and expressions of
     :func:`~blade_strike_ros.model.kernels._air_loads_qs` (strip theory, eqs. 17-19; eqs. 8-12;
-    the static-table blend), chunk by chunk of up to four blades (blade-major over the
-    members) x stations, with rows on the stack:
+    the static-table blend), chunk by chunk of up to four blades x stations, with rows on the
+    stack; the (member, blade) pairs ``pm``, ``pb`` come grouped by mode set (group ``g`` =
+    ``starts[g]:starts[g + 1]``, :func:`_pair_order`) and a chunk holds blades of one group:
 
-    1. per blade: the modal sums (:func:`_modal_sums4` once for the four blades of a chunk in
-       one mode set, else :func:`~blade_strike_ros.model.kernels._modal_sums`), the blade's air
+    1. per blade: the modal sums (:func:`_modal_sums4` once for the four blades of a chunk,
+       else, in a group's last chunk, :func:`~blade_strike_ros.model.kernels._modal_sums`), the blade's air
        velocity and control pitch, and the kinematics of its stations (u_t, u_p, theta,
        theta_dot) into the chunk's rows;
-    2. :func:`~blade_strike_ros.model.kernels._qs_sections` over the chunk: the single run's
-       fissioned section loops (each vectorises) and the scalar static-table blend;
-    3. the generalised loads (:func:`_generalised_loads4` for four blades in one mode set, else
+    2. :func:`~blade_strike_ros.model.kernels._qs_sections` over the chunk (its constants by
+       :func:`~blade_strike_ros.model.kernels._qs_constants`): the single run's fissioned
+       section loops (each vectorises) and the scalar static-table blend;
+    3. the generalised loads (:func:`_generalised_loads4` for a chunk of four blades, else
        :func:`~blade_strike_ros.model.kernels._generalised_loads`).
     """
     phase, st_r, st_x, st_dr, st_twist = geo[0], geo[1], geo[2], geo[3], geo[4]
@@ -203,18 +206,6 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
     nonlinear = p.aero.model == 1.0
     gust = p.gust.kind
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
-    hrc, pitch_arm, ea_arm, app_mass = p.aero.half_rho_chord, p.aero.pitch_arm, p.aero.ea_arm, p.aero.apparent_mass
-    chord, v_low = p.aero.chord, p.aero.v_low
-    a_lo, a_hi = p.aero.alpha_low, p.aero.alpha_high
-    alpha0, cna, alpha1, s1, s2 = p.aero.alpha0, p.aero.cn_alpha, p.aero.alpha1, p.aero.s1, p.aero.s2
-    cd0, cm0, k0, k1, k2, eta_c = p.aero.cd0, p.aero.cm0, p.aero.k0, p.aero.k1, p.aero.k2, p.aero.eta
-    n_tab = table.shape[1]
-    tab_scale = (n_tab - 1) / (2.0 * math.pi)
-    two_pi = 2.0 * math.pi
-    inv_speed_width = 1.0 / (2.0 * v_low - v_low)
-    inv_alpha_width = 1.0 / (a_hi - a_lo)
-    inv_s1 = 1.0 / s1
-    inv_s2 = 1.0 / s2
     if n_st > CHUNK:
         raise ValueError("_air_loads_batch: more than CHUNK stations")
     per_chunk = min(4, max(1, CHUNK // n_st))  # blades per chunk
@@ -235,8 +226,7 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
     kin = (r_ut, r_up, r_th, r_thd)
     work = (r_cth, r_uc, r_un, r_sp, r_a34, r_al, r_f, r_cn, r_cc, w_s, pos_s, cl_s, cd_s, cm_s)
     out = (fz_s, mom_s)
-    consts = (pitch_arm, v_low, inv_speed_width, a_lo, inv_alpha_width, alpha0, alpha1, inv_s1, inv_s2, cna, eta_c, cd0,
-              cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi)
+    consts = kn._qs_constants(p.aero, table)
     for q in range(per_chunk):
         for s in range(n_st):
             dr[q * n_st + s] = st_dr[s]

@@ -217,6 +217,20 @@ QS_SCRATCH_ROWS = 2
 QS_ROW = MAX_STATIONS
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _qs_constants(aero, table):
+    """The section constants of :func:`_qs_sections` (its argument ``c``, in its order) from
+    the aero parameter group ``aero`` (``p.aero``) and the static table (its position scale):
+    the strip-theory and Kirchhoff constants of eqs. 17-19 and the reciprocals the section
+    loops multiply by. One definition for every caller (single run and lock-step kernel).
+    """
+    v_low, a_lo, a_hi = aero.v_low, aero.alpha_low, aero.alpha_high
+    return (aero.pitch_arm, v_low, 1.0 / (2.0 * v_low - v_low), a_lo, 1.0 / (a_hi - a_lo), aero.alpha0, aero.alpha1,
+            1.0 / aero.s1, 1.0 / aero.s2, aero.cn_alpha, aero.eta, aero.cd0, aero.cm0, aero.k0, aero.k1, aero.k2,
+            aero.half_rho_chord, aero.apparent_mass, aero.chord, aero.ea_arm, (table.shape[1] - 1) / (2.0 * math.pi),
+            2.0 * math.pi)
+
+
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _qs_sections(nonlinear, n, kin, work, out, dr, table, c):
     """Quasi-steady section loads of ``n`` elements (blade stations) in flat rows.
@@ -365,18 +379,6 @@ def _air_loads_qs(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
     s_roll, c_roll = fm.sincos(roll)
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
-    hrc, pitch_arm, ea_arm, app_mass = p.aero.half_rho_chord, p.aero.pitch_arm, p.aero.ea_arm, p.aero.apparent_mass
-    chord, v_low = p.aero.chord, p.aero.v_low
-    a_lo, a_hi = p.aero.alpha_low, p.aero.alpha_high
-    alpha0, cna, alpha1, s1, s2 = p.aero.alpha0, p.aero.cn_alpha, p.aero.alpha1, p.aero.s1, p.aero.s2
-    cd0, cm0, k0, k1, k2, eta_c = p.aero.cd0, p.aero.cm0, p.aero.k0, p.aero.k1, p.aero.k2, p.aero.eta
-    n_tab = table.shape[1]
-    tab_scale = (n_tab - 1) / (2.0 * math.pi)
-    two_pi = 2.0 * math.pi
-    inv_speed_width = 1.0 / (2.0 * v_low - v_low)
-    inv_alpha_width = 1.0 / (a_hi - a_lo)
-    inv_s1 = 1.0 / s1
-    inv_s2 = 1.0 / s2
     if n_st > MAX_STATIONS:
         raise ValueError("_air_loads_qs: more than MAX_STATIONS stations")
     acc_e = vs[0]
@@ -392,8 +394,7 @@ def _air_loads_qs(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     kin = (r_ut, r_up, r_th, r_thd)
     work = (r_cth, r_uc, r_un, r_sp, r_a34, r_al, r_f, r_cn, r_cc, w_s, pos_s, cl_s, cd_s, cm_s)
     out = (fz_s, mom_s)
-    consts = (pitch_arm, v_low, inv_speed_width, a_lo, inv_alpha_width, alpha0, alpha1, inv_s1, inv_s2, cna, eta_c, cd0,
-              cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi)
+    consts = _qs_constants(p.aero, table)
     per_pass = max(1, QS_ROW // n_st)
     for k in range(min(per_pass, n_blades)):
         for s in range(n_st):
