@@ -450,9 +450,9 @@ LB_ROW = MAX_STATIONS
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
-def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, c):
+def _lb_sections(zero_step, n, kin, dts, started_rows, work, state, out, dr, table, c):
     """Leishman-Beddoes section loads of ``n`` elements (blade stations) in flat rows, and
-    their L-B state advanced by ``dt_s``.
+    their L-B state advanced by their step ``dts``.
 
     The physics of ``aero/leishman_beddoes.py`` (Leishman & Beddoes 1989, in its discrete
     form with ``ds = 2 V dt / c``: attached-flow indicial response, eqs. 14-16 pressure lag,
@@ -461,9 +461,12 @@ def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, 
     :mod:`~blade_strike_ros.model.fastmath`. Inlined; ``zero_step`` a constant at each call:
     True for the first RK4 stage, whose state advance is over ``dt_s = 0`` (``ds = 0``: every
     deficiency factor ``exp(-k ds)`` is 1 exactly and no pitch rate is "fast", so they are not
-    computed). Inputs ``kin`` = (u_t, u_p, theta, theta_dot) rows, ``dr`` the elements'
+    computed). Inputs ``kin`` = (u_t, u_p, theta, theta_dot) rows, ``dts`` the elements' state
+    step [s] (the stage's ``frac dt`` of their run), ``started_rows`` 1.0 where their L-B state has
+    a history (else 0.0: the previous values are taken as the current ones), ``dr`` their
     widths; ``state`` the 11 L-B state rows (fields of ``LeishmanBeddoesState``), read and
-    overwritten with the state after ``dt_s``; outputs ``out`` = (f_z dr, moment dr); ``work``
+    overwritten with the state after ``dts``; elements of different members may share a call
+    (the lock-step kernel); outputs ``out`` = (f_z dr, moment dr); ``work``
     :data:`LB_WORK_ROWS` rows of intermediates; ``table`` the static (cl, cd, cm) table; ``c``
     the constants in the order unpacked below. The arithmetic of one station is split into
     short loops over the elements with rows in between (loop fission: each loop vectorises and
@@ -485,6 +488,7 @@ def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, 
     10. scalar: the static-table blend where w > 0 (a gather, as in :func:`_qs_sections`).
     """
     r_ut, r_up, r_th, r_thd = kin
+    r_started = started_rows
     (r_cth, r_uc, r_un, r_sp, r_a34, r_al, r_kq, r_qc, r_ca, r_sa, r_nz, r_nm, r_w, r_pos, r_ain, r_gate, r_ds,
      r_bds, r_da, r_ae, r_cn, r_e, r_hv, r_fp, r_inv, r_dyn, r_f2, r_cm) = work
     st0, st1, st2, st3, st4, st5, st6, st7, st8, st9, st10 = state
@@ -527,7 +531,7 @@ def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, 
         r_pos[i] = (wrapped - two_pi if wrapped >= two_pi else wrapped) * tab_scale
         r_ain[i] = _clip(r_a34[i], -a_hi, a_hi)
         r_gate[i] = 1.0 - w
-        ds = (max(speed, v_low) * dt_s) * two_over_c
+        ds = (max(speed, v_low) * dts[i]) * two_over_c
         mach = min(speed * inv_sound, 0.9)
         r_ds[i] = ds
         r_bds[i] = (1.0 - mach * mach) * ds
@@ -538,6 +542,7 @@ def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, 
         gate = r_gate[i]
         ds = r_ds[i]
         bds = r_bds[i]
+        started = r_started[i] > 0.5
         alpha_prev = st0[i] if started else alpha_in
         d_alpha = (alpha_in - alpha_prev) * gate
         # exp(-x) as the square of exp(-x / 2), which is the sqrt(exp(-x)) the state needs
@@ -573,7 +578,7 @@ def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, 
         d_alpha = r_da[i]
         cn_prime = r_cn[i]
         stalled = abs(cn_prime) > cn1
-        dynamic_prev = st10[i] if started else 0.0
+        dynamic_prev = st10[i] if r_started[i] > 0.5 else 0.0
         if zero_step:
             dynamic = stalled and dynamic_prev > 0.5
         else:
@@ -600,6 +605,7 @@ def _lb_sections(zero_step, n, started, dt_s, kin, work, state, out, dr, table, 
         alpha_e = r_ae[i]
         f_prime = r_fp[i]
         in_vortex = r_inv[i] > 0.5
+        started = r_started[i] > 0.5
         f_prime_prev = st5[i] if started else f_prime
         d_f_prev = st6[i] if started else 0.0
         f2_prev = _clip(f_prime_prev - d_f_prev, 0.02, 1.0)
@@ -693,9 +699,10 @@ def lb_constants(p, tab_scale):
 
 @njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
 def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, st_r, st_x, st_dr, st_twist,
-                  sw_all, sp_all, se_t, sed_t, off, table, lb_in, started, dt_s, lb_out, gen, vs):
+                  sw_all, sp_all, se_t, sed_t, off, table, lb_in, started, dt_s, lb_out, store, gen, vs):
     """Leishman-Beddoes air loads ``gen`` (B, k), vectorised across blades x stations; the L-B
-    state after ``dt_s`` goes to ``lb_out`` (11, B, S).
+    state after ``dt_s`` goes to ``lb_out`` (11, B, S) if ``store`` (the RK4 step needs only
+    its last stage's).
 
     The physics of ``NumpyStepper`` for ``p.aero.model`` 2 (``aero/leishman_beddoes.py``), in
     passes of whole blades (:data:`LB_ROW` ``// S`` per pass, all three of the H-46 in one)
@@ -707,7 +714,7 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
        theta_dot and L-B state (from ``lb_in``) into the rows;
     2. :func:`_lb_sections` over the pass's elements (``dt_s == 0``, the first RK4 stage:
        its specialisation without the deficiency exponentials);
-    3. per blade: the state rows to ``lb_out``, :func:`_generalised_loads`.
+    3. per blade: the state rows to ``lb_out`` (if ``store``), :func:`_generalised_loads`.
 
     ``vs``: scratch (>= :data:`LB_SCRATCH_ROWS`, 2 S).
     """
@@ -740,11 +747,14 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     state = (st0, st1, st2, st3, st4, st5, st6, st7, st8, st9, st10)
     fz_s, mom_s = _stack_row(LB_ROW), _stack_row(LB_ROW)
     out = (fz_s, mom_s)
-    dr = _stack_row(LB_ROW)
+    dr, dts, st_rows = _stack_row(LB_ROW), _stack_row(LB_ROW), _stack_row(LB_ROW)
     per_pass = max(1, LB_ROW // n_st)
+    started_f = 1.0 if started else 0.0
     for k in range(min(per_pass, n_blades)):
         for s in range(n_st):
             dr[k * n_st + s] = st_dr[s]
+            dts[k * n_st + s] = dt_s
+            st_rows[k * n_st + s] = started_f
     hub_rate = hub_h * rate
     b0 = 0
     while b0 < n_blades:
@@ -777,12 +787,12 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
                 st9[base + s], st10[base + s] = lb_in[9, b, s], lb_in[10, b, s]
         n = (b1 - b0) * n_st
         if dt_s == 0.0:
-            _lb_sections(True, n, started, dt_s, kin, work, state, out, dr, table, consts)
+            _lb_sections(True, n, kin, dts, st_rows, work, state, out, dr, table, consts)
         else:
-            _lb_sections(False, n, started, dt_s, kin, work, state, out, dr, table, consts)
+            _lb_sections(False, n, kin, dts, st_rows, work, state, out, dr, table, consts)
         for b in range(b0, b1):
             base = (b - b0) * n_st
-            for s in range(n_st):
+            for s in range(n_st if store else 0):
                 lb_out[0, b, s], lb_out[1, b, s], lb_out[2, b, s] = st0[base + s], st1[base + s], st2[base + s]
                 lb_out[3, b, s], lb_out[4, b, s], lb_out[5, b, s] = st3[base + s], st4[base + s], st5[base + s]
                 lb_out[6, b, s], lb_out[7, b, s], lb_out[8, b, s] = st6[base + s], st7[base + s], st8[base + s]
@@ -953,7 +963,7 @@ def _rk4_step(dt, om0, om1, psi0, rolls3, rates3, hub_h, eta, eta_dot, basis, co
         else:
             _air_loads_lb(e, ed, basis, om, psi, rolls3[roll_i], rates3[roll_i], hub_h, winds3[roll_i], p, phase,
                           st_r, st_x, st_dr, st_twist, sw_all, sp_all, se_t, sed_t, off, table, lb, started,
-                          frac * dt, lb_out, gen, scratch)
+                          frac * dt, lb_out, stage == 3, gen, scratch)
         for b in range(n_blades):
             for k in range(n_modes):
                 kx[stage, b, k] = ed[b, k]
