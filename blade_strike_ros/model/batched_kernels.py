@@ -10,8 +10,9 @@ shapes, stiffness at the rotor speed) and its loops run over more elements:
    step length and rotor speeds) and settles its contacts (as ``_step_with_events`` does;
    :func:`~blade_strike_ros.model.kernels._switch_bases` where one changes);
 2. one batched RK4 trial step of all active members (:func:`_rk4_batch`): the quasi-steady
-   section arithmetic (:func:`_air_loads_batch`) runs over chunks of four blades (blade-major
-   over the members, so a chunk's blades mostly share their mode set) x stations through the
+   section arithmetic (:func:`_air_loads_batch`) runs over chunks of four blades (the
+   members' blades grouped by mode set once per step, :func:`_pair_order`, so a chunk's blades
+   share their mode set whatever the contacts) x stations through the
    single run's fissioned section loops
    (:func:`~blade_strike_ros.model.kernels._qs_sections`, rows on the kernel's stack: each loop
    vectorises and keeps many independent elements in flight); one pass of the modal sums and of the
@@ -63,14 +64,15 @@ def batchable(p) -> bool:
 
 
 @njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy", inline="always")
-def _modal_sums4(e_all, ed_all, ms, b, bb, se_t, sed_t, off, acc_e, acc_d):
-    """:func:`~blade_strike_ros.model.kernels._modal_sums` of blade ``b`` of four members
-    ``ms`` with the same basis ``bb`` into ``acc_e[q]``, ``acc_d[q]`` (the same sums in the same
-    order; one load of each shape value serves the four members).
+def _modal_sums4(e_all, ed_all, ms, bs, bb, se_t, sed_t, off, acc_e, acc_d):
+    """:func:`~blade_strike_ros.model.kernels._modal_sums` of four blades (blade ``bs[q]`` of
+    member ``ms[q]``) with the same basis ``bb`` into ``acc_e[q]``, ``acc_d[q]`` (the same sums in
+    the same order; one load of each shape value serves the four blades).
     """
     n2 = off.shape[1]
     n_modes = e_all.shape[2]
     m0, m1, m2, m3 = ms
+    b0, b1, b2, b3 = bs
     a0, a1, a2, a3 = acc_e
     d0, d1, d2, d3 = acc_d
     for j in range(n2):
@@ -87,14 +89,14 @@ def _modal_sums4(e_all, ed_all, ms, b, bb, se_t, sed_t, off, acc_e, acc_d):
     while k + 4 <= n_modes:
         s0, s1, s2, s3 = se_t[bb, k], se_t[bb, k + 1], se_t[bb, k + 2], se_t[bb, k + 3]
         t0, t1, t2, t3 = sed_t[bb, k], sed_t[bb, k + 1], sed_t[bb, k + 2], sed_t[bb, k + 3]
-        e00, e01, e02, e03 = e_all[m0, b, k], e_all[m0, b, k + 1], e_all[m0, b, k + 2], e_all[m0, b, k + 3]
-        e10, e11, e12, e13 = e_all[m1, b, k], e_all[m1, b, k + 1], e_all[m1, b, k + 2], e_all[m1, b, k + 3]
-        e20, e21, e22, e23 = e_all[m2, b, k], e_all[m2, b, k + 1], e_all[m2, b, k + 2], e_all[m2, b, k + 3]
-        e30, e31, e32, e33 = e_all[m3, b, k], e_all[m3, b, k + 1], e_all[m3, b, k + 2], e_all[m3, b, k + 3]
-        f00, f01, f02, f03 = ed_all[m0, b, k], ed_all[m0, b, k + 1], ed_all[m0, b, k + 2], ed_all[m0, b, k + 3]
-        f10, f11, f12, f13 = ed_all[m1, b, k], ed_all[m1, b, k + 1], ed_all[m1, b, k + 2], ed_all[m1, b, k + 3]
-        f20, f21, f22, f23 = ed_all[m2, b, k], ed_all[m2, b, k + 1], ed_all[m2, b, k + 2], ed_all[m2, b, k + 3]
-        f30, f31, f32, f33 = ed_all[m3, b, k], ed_all[m3, b, k + 1], ed_all[m3, b, k + 2], ed_all[m3, b, k + 3]
+        e00, e01, e02, e03 = e_all[m0, b0, k], e_all[m0, b0, k + 1], e_all[m0, b0, k + 2], e_all[m0, b0, k + 3]
+        e10, e11, e12, e13 = e_all[m1, b1, k], e_all[m1, b1, k + 1], e_all[m1, b1, k + 2], e_all[m1, b1, k + 3]
+        e20, e21, e22, e23 = e_all[m2, b2, k], e_all[m2, b2, k + 1], e_all[m2, b2, k + 2], e_all[m2, b2, k + 3]
+        e30, e31, e32, e33 = e_all[m3, b3, k], e_all[m3, b3, k + 1], e_all[m3, b3, k + 2], e_all[m3, b3, k + 3]
+        f00, f01, f02, f03 = ed_all[m0, b0, k], ed_all[m0, b0, k + 1], ed_all[m0, b0, k + 2], ed_all[m0, b0, k + 3]
+        f10, f11, f12, f13 = ed_all[m1, b1, k], ed_all[m1, b1, k + 1], ed_all[m1, b1, k + 2], ed_all[m1, b1, k + 3]
+        f20, f21, f22, f23 = ed_all[m2, b2, k], ed_all[m2, b2, k + 1], ed_all[m2, b2, k + 2], ed_all[m2, b2, k + 3]
+        f30, f31, f32, f33 = ed_all[m3, b3, k], ed_all[m3, b3, k + 1], ed_all[m3, b3, k + 2], ed_all[m3, b3, k + 3]
         for j in range(n2):
             x0, x1, x2, x3 = s0[j], s1[j], s2[j], s3[j]
             a0[j] = a0[j] + x0 * e00 + x1 * e01 + x2 * e02 + x3 * e03
@@ -111,14 +113,14 @@ def _modal_sums4(e_all, ed_all, ms, b, bb, se_t, sed_t, off, acc_e, acc_d):
         for j in range(n2):
             x = se_t[bb, k, j]
             y = sed_t[bb, k, j]
-            a0[j] += x * e_all[m0, b, k]
-            a1[j] += x * e_all[m1, b, k]
-            a2[j] += x * e_all[m2, b, k]
-            a3[j] += x * e_all[m3, b, k]
-            d0[j] += y * ed_all[m0, b, k]
-            d1[j] += y * ed_all[m1, b, k]
-            d2[j] += y * ed_all[m2, b, k]
-            d3[j] += y * ed_all[m3, b, k]
+            a0[j] += x * e_all[m0, b0, k]
+            a1[j] += x * e_all[m1, b1, k]
+            a2[j] += x * e_all[m2, b2, k]
+            a3[j] += x * e_all[m3, b3, k]
+            d0[j] += y * ed_all[m0, b0, k]
+            d1[j] += y * ed_all[m1, b1, k]
+            d2[j] += y * ed_all[m2, b2, k]
+            d3[j] += y * ed_all[m3, b3, k]
         k += 1
 
 
@@ -167,7 +169,7 @@ def _generalised_loads4(swb, spb, fz_s, mom_s, n_st, g):
 
 
 @njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy")
-def _air_loads_batch(act, n_act, e_all, ed_all, basis_all, omegas, psis, rolls, rates, hub_hs, winds, p, geo,
+def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, rolls, rates, hub_hs, winds, p, geo,
                      gen_all):
     """Quasi-steady air loads ``gen_all[m]`` (B, k) of the members ``act[:n_act]``.
 
@@ -175,16 +177,18 @@ def _air_loads_batch(act, n_act, e_all, ed_all, basis_all, omegas, psis, rolls, 
     ``omegas[m]``, azimuth ``psis[m]``, roll ``rolls[m]`` and rate ``rates[m]``, hub height
     ``hub_hs[m]`` and wind vector ``winds[m]`` (5,). The physics and expressions of
     :func:`~blade_strike_ros.model.kernels._air_loads_qs` (strip theory, eqs. 17-19; eqs. 8-12;
-    the static-table blend), chunk by chunk of up to four blades (blade-major over the
-    members) x stations, with rows on the stack:
+    the static-table blend), chunk by chunk of up to four blades x stations, with rows on the
+    stack; the (member, blade) pairs ``pm``, ``pb`` come grouped by mode set (group ``g`` =
+    ``starts[g]:starts[g + 1]``, :func:`_pair_order`) and a chunk holds blades of one group:
 
-    1. per blade: the modal sums (:func:`_modal_sums4` once for the four blades of a chunk in
-       one mode set, else :func:`~blade_strike_ros.model.kernels._modal_sums`), the blade's air
+    1. per blade: the modal sums (:func:`_modal_sums4` once for the four blades of a chunk,
+       else, in a group's last chunk, :func:`~blade_strike_ros.model.kernels._modal_sums`), the blade's air
        velocity and control pitch, and the kinematics of its stations (u_t, u_p, theta,
        theta_dot) into the chunk's rows;
-    2. :func:`~blade_strike_ros.model.kernels._qs_sections` over the chunk: the single run's
-       fissioned section loops (each vectorises) and the scalar static-table blend;
-    3. the generalised loads (:func:`_generalised_loads4` for four blades in one mode set, else
+    2. :func:`~blade_strike_ros.model.kernels._qs_sections` over the chunk (its constants by
+       :func:`~blade_strike_ros.model.kernels._qs_constants`): the single run's fissioned
+       section loops (each vectorises) and the scalar static-table blend;
+    3. the generalised loads (:func:`_generalised_loads4` for a chunk of four blades, else
        :func:`~blade_strike_ros.model.kernels._generalised_loads`).
     """
     phase, st_r, st_x, st_dr, st_twist = geo[0], geo[1], geo[2], geo[3], geo[4]
@@ -202,18 +206,6 @@ def _air_loads_batch(act, n_act, e_all, ed_all, basis_all, omegas, psis, rolls, 
     nonlinear = p.aero.model == 1.0
     gust = p.gust.kind
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
-    hrc, pitch_arm, ea_arm, app_mass = p.aero.half_rho_chord, p.aero.pitch_arm, p.aero.ea_arm, p.aero.apparent_mass
-    chord, v_low = p.aero.chord, p.aero.v_low
-    a_lo, a_hi = p.aero.alpha_low, p.aero.alpha_high
-    alpha0, cna, alpha1, s1, s2 = p.aero.alpha0, p.aero.cn_alpha, p.aero.alpha1, p.aero.s1, p.aero.s2
-    cd0, cm0, k0, k1, k2, eta_c = p.aero.cd0, p.aero.cm0, p.aero.k0, p.aero.k1, p.aero.k2, p.aero.eta
-    n_tab = table.shape[1]
-    tab_scale = (n_tab - 1) / (2.0 * math.pi)
-    two_pi = 2.0 * math.pi
-    inv_speed_width = 1.0 / (2.0 * v_low - v_low)
-    inv_alpha_width = 1.0 / (a_hi - a_lo)
-    inv_s1 = 1.0 / s1
-    inv_s2 = 1.0 / s2
     if n_st > CHUNK:
         raise ValueError("_air_loads_batch: more than CHUNK stations")
     per_chunk = min(4, max(1, CHUNK // n_st))  # blades per chunk
@@ -234,82 +226,78 @@ def _air_loads_batch(act, n_act, e_all, ed_all, basis_all, omegas, psis, rolls, 
     kin = (r_ut, r_up, r_th, r_thd)
     work = (r_cth, r_uc, r_un, r_sp, r_a34, r_al, r_f, r_cn, r_cc, w_s, pos_s, cl_s, cd_s, cm_s)
     out = (fz_s, mom_s)
-    consts = (pitch_arm, v_low, inv_speed_width, a_lo, inv_alpha_width, alpha0, alpha1, inv_s1, inv_s2, cna, eta_c, cd0,
-              cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi)
+    consts = kn._qs_constants(p.aero, table)
     for q in range(per_chunk):
         for s in range(n_st):
             dr[q * n_st + s] = st_dr[s]
-    n_pairs = n_act * n_blades
-    r0 = 0
-    while r0 < n_pairs:
-        r1 = min(r0 + per_chunk, n_pairs)
-        n = (r1 - r0) * n_st
-        # blades in blade-major order (pair r: blade r // n_act of member act[r % n_act]), so
-        # a chunk's blades mostly share their basis: then one pass of the modal sums and of the
-        # generalised loads serves four
-        b0 = r0 // n_act
-        bb0 = basis_all[act[r0 % n_act], b0]
-        four = r1 - r0 == 4
-        for r in range(r0, r1):
-            four = four and r // n_act == b0 and basis_all[act[r % n_act], b0] == bb0
-        if four:
-            ms = (act[r0 % n_act], act[(r0 + 1) % n_act], act[(r0 + 2) % n_act], act[(r0 + 3) % n_act])
-            _modal_sums4(e_all, ed_all, ms, b0, bb0, se_t, sed_t, off, (ae0, ae1, ae2, ae3), (ad0, ad1, ad2, ad3))
-        # 1. kinematics, blade by blade (kernels._air_loads_qs and _qs_station_loop)
-        for r in range(r0, r1):
-            m = act[r % n_act]
-            b = r // n_act
-            bb = basis_all[m, b]
-            q = r - r0
-            acc_e = ae0 if q == 0 else (ae1 if q == 1 else (ae2 if q == 2 else ae3))
-            acc_d = ad0 if q == 0 else (ad1 if q == 1 else (ad2 if q == 2 else ad3))
-            if not four:
-                kn._modal_sums(e_all[m], ed_all[m], b, bb, se_t, sed_t, off, acc_e, acc_d)
-            slope, phi, w_dot, phi_dot = acc_e[:n_st], acc_e[n_st:2 * n_st], acc_d[:n_st], acc_d[n_st:2 * n_st]
-            omega = omegas[m]
-            wind = winds[m]
-            v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
-            s_roll, c_roll = fm.sincos(rolls[m])
-            hub_rate = hub_hs[m] * rates[m]
-            psi_b = psis[m] + phase[b]
-            sin_p, cos_p = fm.sincos(psi_b)
-            windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
-            lv0, lv1, lv2_base = kn._level_air_velocity(p.gust, v_wod, cw, sw_, windward)
-            lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
-            lv2_base += vertical
-            theta_ctrl = coll + lon * cos_p + lat * sin_p
-            theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
-            base = (r - r0) * n_st
-            for s in range(n_st):
-                lv2 = lv2_base + lin * st_x[s]
-                v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
-                v2 = lv1 * s_roll + lv2 * c_roll
-                r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
-                r_up[base + s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
-                r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
-                r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
-        # 2. the section arithmetic over the chunk: the single run's fissioned loops
-        if nonlinear:
-            kn._qs_sections(True, n, kin, work, out, dr, table, consts)
-        else:
-            kn._qs_sections(False, n, kin, work, out, dr, table, consts)
-        # 4. generalised loads
-        if four:
-            _generalised_loads4(sw_all[bb0], sp_all[bb0], fz_s, mom_s, n_st, (g0, g1, g2, g3))
-            for q in range(4):
-                m = act[(r0 + q) % n_act]
-                g = g0 if q == 0 else (g1 if q == 1 else (g2 if q == 2 else g3))
-                for k in range(n_modes):
-                    gen_all[m, b0, k] = g[k]
-        else:
+    n_groups = starts.size - 2
+    for grp in range(n_groups):
+        r0 = starts[grp]
+        end = starts[grp + 1]
+        while r0 < end:
+            r1 = min(r0 + per_chunk, end)
+            n = (r1 - r0) * n_st
+            # a chunk's blades share their basis (the pairs are grouped by basis): one pass of
+            # the modal sums and of the generalised loads serves four
+            bb0 = grp
+            four = r1 - r0 == 4
+            if four:
+                ms = (pm[r0], pm[r0 + 1], pm[r0 + 2], pm[r0 + 3])
+                bs = (pb[r0], pb[r0 + 1], pb[r0 + 2], pb[r0 + 3])
+                _modal_sums4(e_all, ed_all, ms, bs, bb0, se_t, sed_t, off, (ae0, ae1, ae2, ae3),
+                             (ad0, ad1, ad2, ad3))
+            # 1. kinematics, blade by blade (kernels._air_loads_qs)
             for r in range(r0, r1):
-                m = act[r % n_act]
-                b = r // n_act
-                bb = basis_all[m, b]
-                base = (r - r0) * n_st
-                kn._generalised_loads(b, sw_all[bb], sp_all[bb], fz_s[base:base + n_st], mom_s[base:base + n_st],
-                                      gen_all[m])
-        r0 = r1
+                m = pm[r]
+                b = pb[r]
+                q = r - r0
+                acc_e = ae0 if q == 0 else (ae1 if q == 1 else (ae2 if q == 2 else ae3))
+                acc_d = ad0 if q == 0 else (ad1 if q == 1 else (ad2 if q == 2 else ad3))
+                if not four:
+                    kn._modal_sums(e_all[m], ed_all[m], b, bb0, se_t, sed_t, off, acc_e, acc_d)
+                slope, phi, w_dot, phi_dot = acc_e[:n_st], acc_e[n_st:2 * n_st], acc_d[:n_st], acc_d[n_st:2 * n_st]
+                omega = omegas[m]
+                wind = winds[m]
+                v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
+                s_roll, c_roll = fm.sincos(rolls[m])
+                hub_rate = hub_hs[m] * rates[m]
+                psi_b = psis[m] + phase[b]
+                sin_p, cos_p = fm.sincos(psi_b)
+                windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
+                lv0, lv1, lv2_base = kn._level_air_velocity(p.gust, v_wod, cw, sw_, windward)
+                lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
+                lv2_base += vertical
+                theta_ctrl = coll + lon * cos_p + lat * sin_p
+                theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
+                base = q * n_st
+                for s in range(n_st):
+                    lv2 = lv2_base + lin * st_x[s]
+                    v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
+                    v2 = lv1 * s_roll + lv2 * c_roll
+                    r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
+                    r_up[base + s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
+                    r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
+                    r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
+            # 2. the section arithmetic over the chunk: the single run's fissioned loops
+            if nonlinear:
+                kn._qs_sections(True, n, kin, work, out, dr, table, consts)
+            else:
+                kn._qs_sections(False, n, kin, work, out, dr, table, consts)
+            # 3. generalised loads
+            if four:
+                _generalised_loads4(sw_all[bb0], sp_all[bb0], fz_s, mom_s, n_st, (g0, g1, g2, g3))
+                for q in range(4):
+                    m = pm[r0 + q]
+                    b = pb[r0 + q]
+                    g = g0 if q == 0 else (g1 if q == 1 else (g2 if q == 2 else g3))
+                    for k in range(n_modes):
+                        gen_all[m, b, k] = g[k]
+            else:
+                for r in range(r0, r1):
+                    base = (r - r0) * n_st
+                    kn._generalised_loads(pb[r], sw_all[bb0], sp_all[bb0], fz_s[base:base + n_st],
+                                          mom_s[base:base + n_st], gen_all[pm[r]])
+            r0 = r1
 
 
 @njit(cache=True, nogil=True)
@@ -394,8 +382,39 @@ def _acceleration_batch(act, n_act, e_all, ed_all, basis, oms, contact, damper, 
 
 
 @njit(cache=True, nogil=True)
+def _pair_order(act, n_act, basis, pm, pb, starts):
+    """The (member, blade) pairs of the members ``act[:n_act]`` grouped by their basis: group
+    ``g`` is ``pm[starts[g]:starts[g + 1]]``, ``pb[...]`` (blade-major, members in order).
+
+    A counting sort over the bases (``starts`` has two more elements than there are bases;
+    its first ``n_bases + 1`` are the groups' bounds on return).
+    The bases are fixed during an RK4 step, so the order serves its four stages; a chunk of
+    :func:`_air_loads_batch` then holds blades of one basis (a contact in one member's blade
+    no longer splits the chunk that holds it).
+    """
+    n_blades = basis.shape[1]
+    n_groups = starts.size - 2
+    for g in range(n_groups + 2):
+        starts[g] = 0
+    for j in range(n_act):
+        m = act[j]
+        for b in range(n_blades):
+            starts[basis[m, b] + 2] += 1
+    for g in range(2, n_groups + 2):
+        starts[g] += starts[g - 1]
+    # starts[g + 1]: the next free place of group g; ends at its end, the start of group g + 1
+    for b in range(n_blades):
+        for j in range(n_act):
+            m = act[j]
+            g = basis[m, b] + 1
+            pm[starts[g]] = m
+            pb[starts[g]] = b
+            starts[g] += 1
+
+
+@njit(cache=True, nogil=True)
 def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, eta_dot, basis, contact, damper,
-               winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, new_eta, new_dot):
+               winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot):
     """One classical RK4 step of the members ``act[:n_act]`` (``kernels._rk4_step`` of each, QS aero).
 
     Per member ``m``: step ``dts[m]``, rotor speeds ``om0s[m]`` -> ``om1s[m]``, azimuth
@@ -410,6 +429,8 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
     e_all, ed_all, gen_all = bufs[8], bufs[9], bufs[10]
     oms, psis, rolls, rates = stage_rows[0], stage_rows[1], stage_rows[2], stage_rows[3]
     winds = stage_rows[4:9].T
+    pm, pb, starts = pairs
+    _pair_order(act, n_act, basis, pm, pb, starts)
     for j in range(n_act):
         m = act[j]
         for b in range(n_blades):
@@ -435,7 +456,7 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
             rates[m] = rates3[m, roll_i]
             for c in range(5):
                 stage_rows[4 + c, m] = winds3[m, roll_i, c]
-        _air_loads_batch(act, n_act, e_all, ed_all, basis, oms, psis, rolls, rates, hub_hs, winds, p, geo,
+        _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, oms, psis, rolls, rates, hub_hs, winds, p, geo,
                          gen_all)
         for j in range(n_act):
             m = act[j]
@@ -524,6 +545,8 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
     kt = np.empty((struct[12].shape[0], n_modes, n_modes))
     damp_sq = np.empty((2, struct[12].shape[0], n_modes))
     rhs = np.empty(n_modes)
+    pairs = (np.empty(n_g * n_blades, dtype=np.int64), np.empty(n_g * n_blades, dtype=np.int64),
+             np.empty(struct[12].shape[0] + 2, dtype=np.int64))
     hinge = np.empty(n_blades)
     gap1 = np.empty(n_blades)
     tmp = np.empty((2, n_modes))
@@ -567,7 +590,7 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
         if n_act == 0:
             break
         _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, eta_dot, basis, contact, damper,
-                   winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, new_eta, new_dot)
+                   winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot)
         for j in range(n_act):
             m = act[j]
             kn._hinge_angle(new_eta[m], basis[m], hinge_all, hinge_off, hinge)
