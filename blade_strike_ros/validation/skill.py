@@ -631,9 +631,16 @@ def _size_study_lines(shipped: list[dict[str, Any]], study: list[dict[str, Any]]
            "members that all happen to stay high (a missed alarm), and one far member "
            "forbids a GO far from the limit. At 15 % turbulence >= 10 kn below the limit a "
            f"member reaches contact in {contact_share(study)} of the cases with {n_study} "
-           f"members and {contact_share(shipped)} with the shipped N. Whether "
-           f"{n_study} members finish within `lookahead_period_s` on this machine: README "
-           "(Performance).",
+           f"members and {contact_share(shipped)} with the shipped N (no truth there goes "
+           "below the criterion, too few to tell whether the members' tails are heavier than "
+           "the truth's), and one member at contact puts the contact guard's floor "
+           f"(k + 1/2) / (N + 1) at {1.5 / (n_study + 1):.3f} > max_risk: more members buy "
+           "a better Brier score, not availability. Time (measured 11:10 UTC on this machine "
+           "at load ~4 with throw-away runs of `run_ensemble`, numbers not regenerated here): "
+           "6 members 2.0 s for a run-up and 4.5 s for a run-down with its branches, 12 "
+           "members 3.6 s and 8.6 s: 12 do not fit `lookahead_period_s` (4 s) under load, "
+           "and under that load even 6 overrun it on a run-down (the time budget then cuts "
+           "the ensemble and it gives no GO).",
            "",
            "| members | rule | missed alarms | false alarms | availability | Brier | "
            "calibrated bins | truths below the decision quantile | GO/CAUTION at 15 % TI, "
@@ -802,7 +809,7 @@ def _history_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
            "the mid-range bins (row below). It may pay with more members.", "",
            "The same 216 cases (same truths) through each step, re-decided with the current "
            "tail:", "",
-           "| members | delta | half | missed alarms | false alarms | availability | Brier | "
+           "| run | delta | half | missed alarms | false alarms | availability | Brier | "
            "calibrated bins | truths below the decision quantile | GO/CAUTION at 15 % TI, "
            ">= 10 kn below |", "|---|---|---|---|---|---|---|---|---|---|"]
     runs = [(label, _load_rows(path), dlt) for label, path, dlt in HISTORY_RUNS]
