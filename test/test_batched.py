@@ -157,3 +157,43 @@ def test_batched_acceleration_equals_the_single_run_kernel_bit_for_bit(rotor):
                              struct[13], struct[3], struct[4], struct[5], struct[6], struct[11], gen[m],
                              np.empty(n_modes), want)
             assert np.array_equal(out[m], want)
+
+
+@pytest.mark.parametrize("case", ["run-down through the droop-stop speed", "flap-stop hits at high wind"])
+def test_lock_step_members_equal_single_runs_in_event_heavy_runs(rotor, case):
+    """Event-heavy members: the steps with a contact or lift-off are redone by the single-run
+    event code (secant to the event, mode-set swap, sub-steps) from the lock-step trial.
+
+    A run-down from 70 % to 10 % of the nominal speed through Omega_DS (60 %) in a step gust,
+    from the steady response with the stops retracted: the droop stops extend (rule 2) and the
+    blades hit them; and a slow run-up (15 -> 30 %) from the droop stops in 55-60 kn winds in a
+    linear gust: the blades fly up onto the flap stops. Members with constant winds and
+    histories, their own rolls; on one and two threads. Each equals its single run: the same
+    impacts, mode switches and strike, maxima and their times within 1e-9.
+    """
+    omega0 = rotor.nominal_rotor_speed_rad_s
+    if case.startswith("run-down"):
+        sim = BladeStrikeSimulator(rotor, SimulationSettings(gust=GustModel("step")))
+        sim.reset_steady(0.7 * omega0, WindOverDeck(45 * KNOT_M_S, math.radians(90)), settle_s=0.3)
+        profile = RotorSpeedProfile("down", np.array([0.0, 1.0, 2.0]), np.array([0.7, 0.45, 0.1]) * omega0)
+        winds = [WindOverDeck(45 * KNOT_M_S, math.radians(90)), _history(55, 60, 4, 30), _history(40, 300, 5, 90),
+                 WindOverDeck(60 * KNOT_M_S, math.radians(120))]
+    else:
+        sim = BladeStrikeSimulator(rotor, SimulationSettings(gust=GustModel("linear")))
+        sim.reset_static()
+        sim.state.omega_rad_s = 0.15 * omega0
+        profile = RotorSpeedProfile("slow", np.array([0.0, 1.5]), np.array([0.15, 0.3]) * omega0)
+        winds = [WindOverDeck(60 * KNOT_M_S, math.radians(30)), _history(55, 270, 6, 40), _history(60, 90, 7, 12),
+                 WindOverDeck(58 * KNOT_M_S, math.radians(240))]
+        contact = sim.copy().run(profile, winds[0]).history["contact"]
+        assert (contact == 2).sum() > 10  # on the flap stop
+    rolls = [None, ShipRoll(math.radians(5), 8.0, 0.4, 10.0), (0.02, 0.03), ShipRoll(math.radians(3), 6.0, 1.0, 9.0)]
+    ref = run_members(sim, profile, winds, rolls, threads=1, batched=False)
+    assert min(m.mode_switches for m in ref.members) >= 5 and sum(m.droop_stop_impacts for m in ref.members) >= 5
+    for threads in (1, 2):
+        run = run_members(sim, profile, winds, rolls, threads=threads)
+        for got, want in zip(run.members, ref.members):
+            for key in FIELDS:
+                assert getattr(got, key) == getattr(want, key), key
+            for key in MAXIMA:
+                assert getattr(got, key) == pytest.approx(getattr(want, key), rel=1e-9, abs=1e-9), key
