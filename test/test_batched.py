@@ -65,7 +65,8 @@ def test_batched_air_loads_equal_the_single_run_kernel(rotor, aero, gust):
     assert sorted(zip(pm[:starts[n_bases]], pb[:starts[n_bases]])) == [(m, b) for m in act for b in range(n_blades)]
     for g in range(n_bases):
         assert all(basis[pm[i], pb[i]] == g for i in range(starts[g], starts[g + 1]))
-    bk._air_loads_batch(act, act.size, e, ed, pm, pb, starts, omegas, psis, rolls, rates, hubs, winds, p, geo, gen)
+    bk._air_loads_batch(act, act.size, e, ed, pm, pb, starts, omegas, psis, rolls, rates, hubs, winds, p, geo,
+                        np.empty((2, n_g)), gen)
     assert np.isnan(gen[3]).all()  # not active: untouched
     phase, st_r, st_x, st_dr, st_twist, sw_all, _, sp_all, _, _, table, se_t, sed_t, off = geo
     vs = np.empty((kn.SCRATCH_ROWS, max(2 * n_st, n_modes)))

@@ -170,12 +170,13 @@ def _generalised_loads4(swb, spb, fz_s, mom_s, n_st, g):
 
 @njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy")
 def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, rolls, rates, hub_hs, winds, p, geo,
-                     gen_all):
+                     roll_sc, gen_all):
     """Quasi-steady air loads ``gen_all[m]`` (B, k) of the members ``act[:n_act]``.
 
     Per member ``m``: its stage coordinates ``e_all[m]``, ``ed_all[m]``, rotor speed
     ``omegas[m]``, azimuth ``psis[m]``, roll ``rolls[m]`` and rate ``rates[m]``, hub height
-    ``hub_hs[m]`` and wind vector ``winds[m]`` (5,). The physics and expressions of
+    ``hub_hs[m]`` and wind vector ``winds[m]`` (5,); ``roll_sc`` (2, G) scratch: sin and cos of
+    the roll, once a member. The physics and expressions of
     :func:`~blade_strike_ros.model.kernels._air_loads_qs` (strip theory, eqs. 17-19; eqs. 8-12;
     the static-table blend), chunk by chunk of up to four blades x stations, with rows on the
     stack; the (member, blade) pairs ``pm``, ``pb`` come grouped by mode set (group ``g`` =
@@ -230,6 +231,11 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
     for q in range(per_chunk):
         for s in range(n_st):
             dr[q * n_st + s] = st_dr[s]
+    for j in range(n_act):  # the roll's sine and cosine, once a member (not once a blade)
+        m = act[j]
+        s_r, c_r = fm.sincos(rolls[m])
+        roll_sc[0, m] = s_r
+        roll_sc[1, m] = c_r
     n_groups = starts.size - 2
     for grp in range(n_groups):
         r0 = starts[grp]
@@ -259,7 +265,7 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
                 omega = omegas[m]
                 wind = winds[m]
                 v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
-                s_roll, c_roll = fm.sincos(rolls[m])
+                s_roll, c_roll = roll_sc[0, m], roll_sc[1, m]
                 hub_rate = hub_hs[m] * rates[m]
                 psi_b = psis[m] + phase[b]
                 sin_p, cos_p = fm.sincos(psi_b)
@@ -422,7 +428,8 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
     wind vectors ``winds3[m]`` (3, 5), damper on ``damper[m]`` (B,). The same stage
     arithmetic as ``_rk4_step`` (the air loads by :func:`_air_loads_batch`). ``bufs``
     (12, G, B, k): stage slopes kx (0-3) and kv (4-7), stage coordinates (8, 9), loads (10);
-    ``stage_rows`` (9, G): the stage's rotor speed, azimuth, roll, rate and wind vector;
+    ``stage_rows`` (11, G): the stage's rotor speed, azimuth, roll, rate, wind vector and the
+    roll's sine and cosine;
     ``kt``, ``damp_sq``: scratch of :func:`_acceleration_batch`. Writes ``new_eta[m]``, ``new_dot[m]``.
     """
     n_blades, n_modes = eta.shape[1], eta.shape[2]
@@ -457,7 +464,7 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
             for c in range(5):
                 stage_rows[4 + c, m] = winds3[m, roll_i, c]
         _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, oms, psis, rolls, rates, hub_hs, winds, p, geo,
-                         gen_all)
+                         stage_rows[9:11], gen_all)
         for j in range(n_act):
             m = act[j]
             for b in range(n_blades):
@@ -541,7 +548,7 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
     gap0 = np.empty((n_g, n_blades))
     new_eta, new_dot = np.empty_like(eta), np.empty_like(eta_dot)
     bufs = np.zeros((12, n_g, n_blades, n_modes))
-    stage_rows = np.zeros((9, n_g))
+    stage_rows = np.zeros((11, n_g))
     kt = np.empty((struct[12].shape[0], n_modes, n_modes))
     damp_sq = np.empty((2, struct[12].shape[0], n_modes))
     rhs = np.empty(n_modes)
