@@ -65,7 +65,9 @@ def test_batched_air_loads_equal_the_single_run_kernel(rotor, aero, gust):
     assert sorted(zip(pm[:starts[n_bases]], pb[:starts[n_bases]])) == [(m, b) for m in act for b in range(n_blades)]
     for g in range(n_bases):
         assert all(basis[pm[i], pb[i]] == g for i in range(starts[g], starts[g + 1]))
-    bk._air_loads_batch(act, act.size, e, ed, pm, pb, starts, omegas, psis, rolls, rates, hubs, winds, p, geo, gen)
+    no_lb = np.zeros((n_g, kn.LB_FIELDS, 1, 1))
+    bk._air_loads_batch(act, act.size, e, ed, pm, pb, starts, omegas, psis, rolls, rates, hubs, winds, p, geo, gen,
+                        no_lb, no_lb.copy(), np.zeros(n_g), np.zeros(n_g), False, False)
     assert np.isnan(gen[3]).all()  # not active: untouched
     phase, st_r, st_x, st_dr, st_twist, sw_all, _, sp_all, _, _, table, se_t, sed_t, off = geo
     vs = np.empty((kn.SCRATCH_ROWS, max(2 * n_st, n_modes)))
@@ -77,6 +79,69 @@ def test_batched_air_loads_equal_the_single_run_kernel(rotor, aero, gust):
         np.testing.assert_allclose(gen[m], want, rtol=0.0, atol=1e-12 * np.abs(want).max())
 
 
+@pytest.mark.parametrize("zero_step", [False, True])
+def test_batched_leishman_beddoes_loads_and_state_equal_the_single_run_kernel(rotor, zero_step):
+    """Member by member, the batched L-B section loads and the L-B state after the stage are
+    those of kernels._air_loads_lb to rounding (the section arithmetic is the single run's
+    kernels._lb_sections): members in all three mode sets, at low and high rotor speed, with
+    their own stage steps (one of zero length: the first RK4 stage) and histories (one member
+    not started, one in dynamic stall with a vortex on the chord)."""
+    sim = BladeStrikeSimulator(rotor, SimulationSettings(aero_model="leishman-beddoes", gust=GustModel("linear")))
+    cs = sim.compiled_stepper
+    p, geo = cs.p, cs.geometry
+    n_blades, n_modes = cs._shape
+    n_st = geo[1].size
+    rng = np.random.default_rng(11)
+    n_g = 6
+    e = 0.02 * rng.standard_normal((n_g, n_blades, n_modes))
+    ed = 0.5 * rng.standard_normal((n_g, n_blades, n_modes))
+    basis = rng.integers(0, 3, (n_g, n_blades))
+    basis[[1, 2, 4]] = basis[0]
+    omegas = rotor.nominal_rotor_speed_rad_s * np.array([0.05, 0.3, 0.6, 1.0, 0.45, 0.8])
+    psis = rng.uniform(-10.0, 10.0, n_g)
+    rolls = rng.uniform(-0.1, 0.1, n_g)
+    rates = rng.uniform(-0.1, 0.1, n_g)
+    hubs = rng.uniform(0.0, 10.0, n_g)
+    winds = np.array([wind_vector(WindOverDeck(rng.uniform(0.0, 30.0), rng.uniform(0.0, 2.0 * math.pi), 0.5))
+                      for _ in range(n_g)])
+    # L-B histories: small lags, a few stations stalled with the vortex running
+    lb = np.zeros((n_g, kn.LB_FIELDS, n_blades, n_st))
+    lb[:, 0] = rng.uniform(-0.3, 0.3, (n_g, n_blades, n_st))
+    lb[:, 1:3] = 0.01 * rng.standard_normal((n_g, 2, n_blades, n_st))
+    lb[:, 3] = rng.uniform(-1.5, 1.5, (n_g, n_blades, n_st))
+    lb[:, 4] = 0.05 * rng.standard_normal((n_g, n_blades, n_st))
+    lb[:, 5] = rng.uniform(0.1, 1.0, (n_g, n_blades, n_st))
+    lb[:, 6] = 0.05 * rng.standard_normal((n_g, n_blades, n_st))
+    lb[:, 7:9] = 0.1 * rng.standard_normal((n_g, 2, n_blades, n_st))
+    lb[:, 9] = rng.uniform(0.0, 15.0, (n_g, n_blades, n_st))
+    lb[:, 10] = rng.integers(0, 2, (n_g, n_blades, n_st))
+    started = np.array([1.0, 0.0, 1.0, 1.0, 1.0, 1.0])
+    dts_stage = np.zeros(n_g) if zero_step else np.array([1e-3, 2e-3, 5e-4, 1e-3, 2e-3, 1e-3])
+    act = np.array([0, 1, 2, 4, 5], dtype=np.int64)
+    gen = np.full((n_g, n_blades, n_modes), np.nan)
+    lb_out = np.full_like(lb, np.nan)
+    pm, pb = np.empty(n_g * n_blades, dtype=np.int64), np.empty(n_g * n_blades, dtype=np.int64)
+    starts = np.empty(cs.structure[12].shape[0] + 2, dtype=np.int64)
+    bk._pair_order(act, act.size, basis, pm, pb, starts)
+    bk._air_loads_batch(act, act.size, e, ed, pm, pb, starts, omegas, psis, rolls, rates, hubs, winds, p, geo, gen,
+                        lb, lb_out, started, dts_stage, zero_step, True)
+    assert np.isnan(gen[3]).all() and np.isnan(lb_out[3]).all()  # not active: untouched
+    phase, st_r, st_x, st_dr, st_twist, sw_all, _, sp_all, _, _, table, se_t, sed_t, off = geo
+    vs = np.empty((kn.SCRATCH_ROWS, max(2 * n_st, n_modes)))
+    stalled = 0
+    for m in act:
+        want = np.empty((n_blades, n_modes))
+        want_lb = np.empty_like(lb[m])
+        kn._air_loads_lb(e[m], ed[m], basis[m], omegas[m], psis[m], rolls[m], rates[m], hubs[m], winds[m], p, phase,
+                         st_r, st_x, st_dr, st_twist, sw_all, sp_all, se_t, sed_t, off, table, lb[m],
+                         bool(started[m]), float(dts_stage[m]), want_lb, True, want, vs)
+        assert np.abs(want).max() > 0.0
+        np.testing.assert_allclose(gen[m], want, rtol=0.0, atol=1e-12 * np.abs(want).max())
+        np.testing.assert_allclose(lb_out[m], want_lb, rtol=1e-12, atol=1e-14)
+        stalled += int(np.sum(want_lb[10] > 0.5))
+    assert stalled > 0  # the dynamic-stall branch is taken
+
+
 def _history(speed_kn: float, dir_deg: float, seed: int, n: int) -> WindHistory:
     rng = np.random.default_rng(seed)
     t = np.linspace(0.0, 1.5, n)
@@ -86,6 +151,7 @@ def _history(speed_kn: float, dir_deg: float, seed: int, n: int) -> WindHistory:
 
 @pytest.mark.parametrize(("aero", "gust", "aerodynamics"), [("quasi-steady-nonlinear", "linear", True),
                                                             ("quasi-steady-linear", "step", True),
+                                                            ("leishman-beddoes", "linear", True),
                                                             ("quasi-steady-nonlinear", "none", False)])
 def test_lock_step_members_equal_single_runs(rotor, aero, gust, aerodynamics):
     """Whole runs through contacts, lift-offs and mode swaps (speed rising through 20-45 %).
@@ -118,10 +184,10 @@ def test_lock_step_members_equal_single_runs(rotor, aero, gust, aerodynamics):
                 assert getattr(got, key) == pytest.approx(getattr(want, key), rel=1e-9, abs=1e-9), key
 
 
-def test_the_lock_step_kernel_is_used_for_the_quasi_steady_models_only(rotor):
-    for aero, want in (("quasi-steady-nonlinear", True), ("quasi-steady-linear", True), ("leishman-beddoes", False)):
+def test_the_lock_step_kernel_is_used_for_every_aero_model(rotor):
+    for aero in ("quasi-steady-nonlinear", "quasi-steady-linear", "leishman-beddoes"):
         sim = BladeStrikeSimulator(rotor, SimulationSettings(aero_model=aero))
-        assert bk.batchable(sim.compiled_stepper.p) is want
+        assert bk.batchable(sim.compiled_stepper.p)
     off = BladeStrikeSimulator(rotor, SimulationSettings(aero_model="leishman-beddoes", aerodynamics=False))
     assert bk.batchable(off.compiled_stepper.p)
 

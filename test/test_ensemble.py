@@ -85,9 +85,7 @@ def test_batched_members_equal_single_runs(rotor, aero):
     for got, one, wind, roll in zip(batch.members, singly.members, winds, rolls):
         single = run_member(sim, profile, wind, roll)
         assert one == single  # the same code per member: bit for bit
-        if aero == "leishman-beddoes":
-            assert got == single  # L-B members run singly
-        assert_same_run(got, single)  # lock-step: to rounding, same events
+        assert_same_run(got, single)  # lock-step (every aero model): to rounding, same events
     # the numpy reference path agrees to rounding
     ref = run_members(_sim(rotor, aero, compiled=False), profile, winds, rolls)
     for got, want in zip(batch.members, ref.members):

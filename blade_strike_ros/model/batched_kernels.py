@@ -14,7 +14,9 @@ shapes, stiffness at the rotor speed) and its loops run over more elements:
    over the members, so a chunk's blades mostly share their mode set) x stations through the
    single run's fissioned section loops
    (:func:`~blade_strike_ros.model.kernels._qs_sections`, rows on the kernel's stack: each loop
-   vectorises and keeps many independent elements in flight); one pass of the modal sums and of the
+   vectorises and keeps many independent elements in flight), or for Leishman-Beddoes its
+   state rows and :func:`~blade_strike_ros.model.kernels._lb_sections` (each member's L-B
+   state advanced by its own stage step, the trial's state kept per member); one pass of the modal sums and of the
    generalised loads serves four blades in the same mode set (:func:`_modal_sums4`,
    :func:`_generalised_loads4`), and the stiffness at the stage's rotor speed is formed once
    for all members (:func:`_acceleration_batch`);
@@ -35,9 +37,8 @@ and the shared sums are separate copies of the expressions that LLVM may contrac
 differently (``test/test_batched.py`` checks the loads to 1e-12, the accelerations bit for
 bit, and the same events and maxima within 1e-9 over whole runs with contacts).
 
-Supported: the quasi-steady aero models (linear, nonlinear) and aerodynamics off, every gust
-model, with or without roll, constant winds or wind histories. Leishman-Beddoes members run
-one ``simulate`` call each (:meth:`~blade_strike_ros.model.kernels.CompiledStepper.advance_members`).
+Supported: every aero model (quasi-steady linear and nonlinear, Leishman-Beddoes) and
+aerodynamics off, every gust model, with or without roll, constant winds or wind histories.
 """
 
 from __future__ import annotations
@@ -58,8 +59,8 @@ ROW2 = 2 * kn.MAX_STATIONS
 
 
 def batchable(p) -> bool:
-    """True when :func:`advance_group` supports the kernel parameters ``p`` (not Leishman-Beddoes)."""
-    return p.aero.on == 0.0 or p.aero.model != 2.0
+    """True when :func:`advance_group` supports the kernel parameters ``p`` (every aero model)."""
+    return p.aero.on == 0.0 or p.aero.model in (0.0, 1.0, 2.0)
 
 
 @njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy", inline="always")
@@ -169,8 +170,9 @@ def _generalised_loads4(swb, spb, fz_s, mom_s, n_st, g):
 
 @njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy")
 def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, rolls, rates, hub_hs, winds, p, geo,
-                     gen_all):
-    """Quasi-steady air loads ``gen_all[m]`` (B, k) of the members ``act[:n_act]``.
+                     gen_all, lb, lb_out, started_m, dts_stage, zero_step, store):
+    """Air loads ``gen_all[m]`` (B, k) of the members ``act[:n_act]`` (quasi-steady or
+    Leishman-Beddoes).
 
     Per member ``m``: its stage coordinates ``e_all[m]``, ``ed_all[m]``, rotor speed
     ``omegas[m]``, azimuth ``psis[m]``, roll ``rolls[m]`` and rate ``rates[m]``, hub height
@@ -184,7 +186,12 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
        velocity and control pitch, and the kinematics of its stations (u_t, u_p, theta,
        theta_dot) into the chunk's rows;
     2. :func:`~blade_strike_ros.model.kernels._qs_sections` over the chunk: the single run's
-       fissioned section loops (each vectorises) and the scalar static-table blend;
+       fissioned section loops (each vectorises) and the scalar static-table blend; for
+       Leishman-Beddoes (``p.aero.model`` 2) the chunk's L-B state rows from ``lb[m]`` (11,
+       B, S), the member's state step ``dts_stage[m]`` and ``started_m[m]`` (1.0 once its
+       state has a history), :func:`~blade_strike_ros.model.kernels._lb_sections` (the single
+       run's section function, ``zero_step`` for the first RK4 stage) and, if ``store``, the
+       state after the step into ``lb_out[m]``;
     3. the generalised loads (:func:`_generalised_loads4` for four blades in one mode set, else
        :func:`~blade_strike_ros.model.kernels._generalised_loads`).
     """
@@ -201,6 +208,7 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
     if p.aero.on == 0.0:
         return
     nonlinear = p.aero.model == 1.0
+    lb_model = p.aero.model == 2.0
     gust = p.gust.kind
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
     hrc, pitch_arm, ea_arm, app_mass = p.aero.half_rho_chord, p.aero.pitch_arm, p.aero.ea_arm, p.aero.apparent_mass
@@ -237,6 +245,19 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
     out = (fz_s, mom_s)
     consts = (pitch_arm, v_low, inv_speed_width, a_lo, inv_alpha_width, alpha0, alpha1, inv_s1, inv_s2, cna, eta_c, cd0,
               cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi)
+    # the Leishman-Beddoes rows of a chunk (kernels._lb_sections)
+    lwork = (kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+             kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+             kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+             kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+             kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+             kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+             kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK))
+    lstate = (kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+              kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK),
+              kn._stack_row(CHUNK), kn._stack_row(CHUNK), kn._stack_row(CHUNK))
+    l_dts, l_started = kn._stack_row(CHUNK), kn._stack_row(CHUNK)
+    lconsts = kn.lb_constants(p, tab_scale)
     for q in range(per_chunk):
         for s in range(n_st):
             dr[q * n_st + s] = st_dr[s]
@@ -289,7 +310,34 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
                     r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
                     r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
             # 2. the section arithmetic over the chunk: the single run's fissioned loops
-            if nonlinear:
+            if lb_model:
+                for r in range(r0, r1):
+                    m = pm[r]
+                    b = pb[r]
+                    base = (r - r0) * n_st
+                    dt_m = dts_stage[m]
+                    started_f = started_m[m]
+                    for s in range(n_st):
+                        l_dts[base + s] = dt_m
+                        l_started[base + s] = started_f
+                    for f in range(kn.LB_FIELDS):
+                        row = lstate[f]
+                        for s in range(n_st):
+                            row[base + s] = lb[m, f, b, s]
+                if zero_step:
+                    kn._lb_sections(True, n, kin, l_dts, l_started, lwork, lstate, out, dr, table, lconsts)
+                else:
+                    kn._lb_sections(False, n, kin, l_dts, l_started, lwork, lstate, out, dr, table, lconsts)
+                if store:
+                    for r in range(r0, r1):
+                        m = pm[r]
+                        b = pb[r]
+                        base = (r - r0) * n_st
+                        for f in range(kn.LB_FIELDS):
+                            row = lstate[f]
+                            for s in range(n_st):
+                                lb_out[m, f, b, s] = row[base + s]
+            elif nonlinear:
                 kn._qs_sections(True, n, kin, work, out, dr, table, consts)
             else:
                 kn._qs_sections(False, n, kin, work, out, dr, table, consts)
@@ -424,8 +472,9 @@ def _pair_order(act, n_act, basis, pm, pb, starts):
 
 @njit(cache=True, nogil=True)
 def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, eta_dot, basis, contact, damper,
-               winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot):
-    """One classical RK4 step of the members ``act[:n_act]`` (``kernels._rk4_step`` of each, QS aero).
+               winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot, lb, lb_out,
+               started_m, dts_stage):
+    """One classical RK4 step of the members ``act[:n_act]`` (``kernels._rk4_step`` of each).
 
     Per member ``m``: step ``dts[m]``, rotor speeds ``om0s[m]`` -> ``om1s[m]``, azimuth
     ``psi0s[m]``, roll and rate at 0, 1/2, 1 of the step ``rolls3[m]``, ``rates3[m]`` (3,),
@@ -433,7 +482,10 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
     arithmetic as ``_rk4_step`` (the air loads by :func:`_air_loads_batch`). ``bufs``
     (12, G, B, k): stage slopes kx (0-3) and kv (4-7), stage coordinates (8, 9), loads (10);
     ``stage_rows`` (9, G): the stage's rotor speed, azimuth, roll, rate and wind vector;
-    ``kt``, ``damp_sq``: scratch of :func:`_acceleration_batch`. Writes ``new_eta[m]``, ``new_dot[m]``.
+    ``kt``, ``damp_sq``: scratch of :func:`_acceleration_batch`. Writes ``new_eta[m]``, ``new_dot[m]``
+    and (Leishman-Beddoes) the L-B state after the step, from ``lb[m]``, to ``lb_out[m]``
+    (``started_m[m]``: 1.0 once ``lb[m]`` has a history; ``dts_stage`` (G,) scratch: each
+    stage advances the state by ``frac dt`` of its member, as ``_rk4_step``).
     """
     n_blades, n_modes = eta.shape[1], eta.shape[2]
     e_all, ed_all, gen_all = bufs[8], bufs[9], bufs[10]
@@ -464,10 +516,11 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
             psis[m] = psi0s[m] + dt * frac * (om0 + 0.5 * frac * (om1 - om0))
             rolls[m] = rolls3[m, roll_i]
             rates[m] = rates3[m, roll_i]
+            dts_stage[m] = frac * dt
             for c in range(5):
                 stage_rows[4 + c, m] = winds3[m, roll_i, c]
         _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, oms, psis, rolls, rates, hub_hs, winds, p, geo,
-                         gen_all)
+                         gen_all, lb, lb_out, started_m, dts_stage, stage == 0, stage == 3)
         for j in range(n_act):
             m = act[j]
             for b in range(n_blades):
@@ -565,7 +618,8 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
     work = np.zeros((12, max(n_blades, 3), n_modes))
     scratch = np.empty((kn.SCRATCH_ROWS, max(2 * n_st, n_modes)))
     ws = np.zeros((7 + 2 * n_blades + 2, max(n_blades, n_modes, 3)))
-    lb_out = np.empty_like(lb[0])
+    lb_outs = np.empty_like(lb)  # each member's L-B state after its trial step
+    started_m, dts_stage = np.zeros(n_g), np.zeros(n_g)
     one_winds3 = np.empty((3, 5))
     lb_on = p.aero.model == 2.0 and p.aero.on != 0.0
     while True:
@@ -596,11 +650,13 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
             kn._winds_in_step(wind_t[m, :n_w], wind_x[m, :n_w], wind_v[m, :n_w], t0, dt, winds3[m])
             hub_hs[m] = spec[6]
             psi0s[m] = scal[m, kn.S_AZIMUTH]
+            started_m[m] = 1.0 if scal[m, kn.S_STARTED] != 0.0 else 0.0
             kn._event_gap(hinge, contact[m], droop_ext[m], flap_ext[m], droop, flap, tol, gap0[m])  # hinge: current
         if n_act == 0:
             break
         _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, eta_dot, basis, contact, damper,
-                   winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot)
+                   winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot, lb, lb_outs,
+                   started_m, dts_stage)
         for j in range(n_act):
             m = act[j]
             kn._hinge_angle(new_eta[m], basis[m], hinge_all, hinge_off, hinge)
@@ -610,7 +666,7 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
                 if gap0[m, b] > 0.0 and gap1[b] <= 0.0:
                     crossing = True
             if not crossing:
-                kn._commit(scal[m], dts[m], om1s[m], eta[m], eta_dot[m], new_eta[m], new_dot[m], lb[m], lb_out,
+                kn._commit(scal[m], dts[m], om1s[m], eta[m], eta_dot[m], new_eta[m], new_dot[m], lb[m], lb_outs[m],
                            lb_on)
                 kn._finish_step(scal[m], eta[m], basis[m], contact[m], droop_ext[m], flap_ext[m], p.stops,
                                 p.run.strike_deflection, hinge_all, hinge_off, tip_all, tip_off, hinge)
@@ -623,5 +679,5 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
             n_w = wind_n[m]
             kn._step_with_events(dts[m], om0s[m], om1s[m], roll_specs[m], scal[m], eta[m], eta_dot[m], basis[m],
                                  contact[m], droop_ext[m], flap_ext[m], wind_t[m, :n_w], wind_x[m, :n_w],
-                                 wind_v[m, :n_w], one_winds3, p, geo, struct, tip, lb[m], lb_out, work, scratch, ws,
+                                 wind_v[m, :n_w], one_winds3, p, geo, struct, tip, lb[m], lb_outs[m], work, scratch, ws,
                                  pending, True)

@@ -12,8 +12,8 @@ splits the members into one group per thread; each group advances in lock-step i
 trial step of all its members a step, the section arithmetic over member x blade x station;
 a member whose step holds a contact or lift-off takes it with the single-run step), so a
 member's result equals its single run's (measured bit for bit; guaranteed, and tested, to
-rounding with the same events: ``test/test_batched.py``, ``test/test_ensemble.py``). ``batched=False`` (and the
-Leishman-Beddoes model) runs each member as one call of the single-run kernel
+rounding with the same events: ``test/test_batched.py``, ``test/test_ensemble.py``). Every aero model
+(quasi-steady and Leishman-Beddoes) runs in lock-step. ``batched=False`` runs each member as one call of the single-run kernel
 :func:`~blade_strike_ros.model.kernels.simulate` instead, taken from a shared queue by the
 threads: bit for bit the single run. Without a kernel (``physical`` method, or
 ``SimulationSettings(compiled=False)``) the members run one after the other on the numpy
@@ -197,7 +197,7 @@ def run_members(simulator: BladeStrikeSimulator, profile: RotorSpeedProfile,
     batched
         Lock-step kernel (:mod:`~blade_strike_ros.model.batched_kernels`; results equal to
         single runs' to rounding, same events, in practice bit for bit); ``False``: each member
-        as one single run (bit for bit by construction; the reference). Leishman-Beddoes members always run singly.
+        as one single run (bit for bit by construction; the reference).
 
     Returns
     -------

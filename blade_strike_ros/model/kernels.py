@@ -1169,8 +1169,9 @@ def _step_with_events(dt, om0, om1, roll_spec, scal, eta, eta_dot, basis, contac
     estimate of the event, swaps its mode set and takes the rest (at most 8 sub-steps); then the
     stop extension rules and the tip / clearance tracking. ``trial`` (the lock-step kernel of
     :mod:`~blade_strike_ros.model.batched_kernels`): the contacts are settled already and the
-    whole step's RK4 trial is given in the rows ``ws[7:7 + 2 B]`` (new eta, new eta_dot), so
-    the first pass takes it instead of an RK4 step of its own.
+    whole step's RK4 trial is given in the rows ``ws[7:7 + 2 B]`` (new eta, new eta_dot) and
+    its Leishman-Beddoes state in ``lb_out``, so the first pass takes it instead of an RK4 step
+    of its own.
     """
     n_blades, n_modes = eta.shape
     droop, flap, tol = p.stops.droop_angle, p.stops.flap_angle, p.stops.lift_off_tol
@@ -1472,7 +1473,7 @@ class CompiledStepper:
     def load_batched(self, st: SimulatorState) -> float:
         """Load (or JIT-compile) the lock-step kernel of :meth:`advance_members` if this process
         has not yet (one member of ``st`` over no interval); returns the seconds spent (0 once
-        loaded, or where it is not used: Leishman-Beddoes)."""
+        loaded)."""
         from blade_strike_ros.model import batched_kernels as bk
         from blade_strike_ros.model.environment import WindOverDeck
 
@@ -1491,11 +1492,11 @@ class CompiledStepper:
         ``batch`` holds the :meth:`state_arrays` of every member with a leading member axis;
         ``roll_specs`` (M, 7); ``wind_tables`` one :meth:`wind_tables` triple per member.
 
-        ``batched`` (and a quasi-steady aero model or none): the members are split into
+        ``batched`` (every aero model): the members are split into
         ``threads`` groups of consecutive members, each advanced in lock-step by
         :func:`~blade_strike_ros.model.batched_kernels.advance_group` on its own thread
         (``nogil``); a member's result is its single run's to rounding (same events; see that
-        module). Otherwise (``batched=False``, the reference, or Leishman-Beddoes) each member
+        module). Otherwise (``batched=False``, the reference) each member
         is one :func:`simulate` call, the threads taking members from a shared queue; it is the
         very code of a single run, so the results are those of single runs bit for bit.
         """
