@@ -217,6 +217,20 @@ QS_SCRATCH_ROWS = 2
 QS_ROW = MAX_STATIONS
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _qs_constants(aero, table):
+    """The section constants of :func:`_qs_sections` (its argument ``c``, in its order) from
+    the aero parameter group ``aero`` (``p.aero``) and the static table (its position scale):
+    the strip-theory and Kirchhoff constants of eqs. 17-19 and the reciprocals the section
+    loops multiply by. One definition for every caller (single run and lock-step kernel).
+    """
+    v_low, a_lo, a_hi = aero.v_low, aero.alpha_low, aero.alpha_high
+    return (aero.pitch_arm, v_low, 1.0 / (2.0 * v_low - v_low), a_lo, 1.0 / (a_hi - a_lo), aero.alpha0, aero.alpha1,
+            1.0 / aero.s1, 1.0 / aero.s2, aero.cn_alpha, aero.eta, aero.cd0, aero.cm0, aero.k0, aero.k1, aero.k2,
+            aero.half_rho_chord, aero.apparent_mass, aero.chord, aero.ea_arm, (table.shape[1] - 1) / (2.0 * math.pi),
+            2.0 * math.pi)
+
+
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _qs_sections(nonlinear, n, kin, work, out, dr, table, c):
     """Quasi-steady section loads of ``n`` elements (blade stations) in flat rows.
@@ -365,18 +379,6 @@ def _air_loads_qs(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
     s_roll, c_roll = fm.sincos(roll)
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
-    hrc, pitch_arm, ea_arm, app_mass = p.aero.half_rho_chord, p.aero.pitch_arm, p.aero.ea_arm, p.aero.apparent_mass
-    chord, v_low = p.aero.chord, p.aero.v_low
-    a_lo, a_hi = p.aero.alpha_low, p.aero.alpha_high
-    alpha0, cna, alpha1, s1, s2 = p.aero.alpha0, p.aero.cn_alpha, p.aero.alpha1, p.aero.s1, p.aero.s2
-    cd0, cm0, k0, k1, k2, eta_c = p.aero.cd0, p.aero.cm0, p.aero.k0, p.aero.k1, p.aero.k2, p.aero.eta
-    n_tab = table.shape[1]
-    tab_scale = (n_tab - 1) / (2.0 * math.pi)
-    two_pi = 2.0 * math.pi
-    inv_speed_width = 1.0 / (2.0 * v_low - v_low)
-    inv_alpha_width = 1.0 / (a_hi - a_lo)
-    inv_s1 = 1.0 / s1
-    inv_s2 = 1.0 / s2
     if n_st > MAX_STATIONS:
         raise ValueError("_air_loads_qs: more than MAX_STATIONS stations")
     acc_e = vs[0]
@@ -392,8 +394,7 @@ def _air_loads_qs(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     kin = (r_ut, r_up, r_th, r_thd)
     work = (r_cth, r_uc, r_un, r_sp, r_a34, r_al, r_f, r_cn, r_cc, w_s, pos_s, cl_s, cd_s, cm_s)
     out = (fz_s, mom_s)
-    consts = (pitch_arm, v_low, inv_speed_width, a_lo, inv_alpha_width, alpha0, alpha1, inv_s1, inv_s2, cna, eta_c, cd0,
-              cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi)
+    consts = _qs_constants(p.aero, table)
     per_pass = max(1, QS_ROW // n_st)
     for k in range(min(per_pass, n_blades)):
         for s in range(n_st):
@@ -686,15 +687,21 @@ def _lb_sections(zero_step, n, kin, dts, started_rows, work, state, out, dr, tab
 
 
 @njit(cache=True, nogil=True, inline="always")
-def lb_constants(p, tab_scale):
-    """The constants tuple ``c`` of :func:`_lb_sections` from the kernel parameters ``p``."""
-    a_ = p.aero
+def lb_constants(aero, table):
+    """The constants ``c`` of :func:`_lb_sections` (in its order) from the aero parameter group
+    ``aero`` (``p.aero``) and the static table (its position scale): the strip-theory and
+    Kirchhoff constants (eqs. 17-19), the L-B indicial, lag and vortex constants (Leishman &
+    Beddoes 1989) and the reciprocals the section loops multiply by. One definition for every
+    caller (single run and lock-step kernel).
+    """
+    a_ = aero
     v_low = a_.v_low
     return (a_.pitch_arm, v_low, 1.0 / (2.0 * v_low - v_low), a_.alpha_low, a_.alpha_high,
             1.0 / (a_.alpha_high - a_.alpha_low), a_.alpha0, a_.alpha1, 1.0 / a_.s1, 1.0 / a_.s2, a_.cn_alpha, a_.eta,
-            a_.cd0, a_.cm0, a_.k0, a_.k1, a_.k2, a_.half_rho_chord, a_.apparent_mass, a_.chord, a_.ea_arm, tab_scale,
-            2.0 * math.pi, a_.a1, a_.a2, 0.5 * a_.b1, 0.5 * a_.b2, 0.5 / a_.tp, 0.5 / a_.tv, 0.25 / a_.tf, a_.cn1,
-            a_.r0, a_.dalpha1, a_.x_cp, a_.tvl, 1.0 / a_.tvl, a_.two_over_c, a_.inv_sound)
+            a_.cd0, a_.cm0, a_.k0, a_.k1, a_.k2, a_.half_rho_chord, a_.apparent_mass, a_.chord, a_.ea_arm,
+            (table.shape[1] - 1) / (2.0 * math.pi), 2.0 * math.pi, a_.a1, a_.a2, 0.5 * a_.b1, 0.5 * a_.b2,
+            0.5 / a_.tp, 0.5 / a_.tv, 0.25 / a_.tf, a_.cn1, a_.r0, a_.dalpha1, a_.x_cp, a_.tvl, 1.0 / a_.tvl,
+            a_.two_over_c, a_.inv_sound)
 
 
 @njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
@@ -727,8 +734,7 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
     s_roll, c_roll = fm.sincos(roll)
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
-    n_tab = table.shape[1]
-    consts = lb_constants(p, (n_tab - 1) / (2.0 * math.pi))
+    consts = lb_constants(p.aero, table)
     if n_st > MAX_STATIONS:
         raise ValueError("_air_loads_lb: more than MAX_STATIONS stations")
     acc_e, acc_d = vs[0], vs[1]
