@@ -687,15 +687,21 @@ def _lb_sections(zero_step, n, kin, dts, started_rows, work, state, out, dr, tab
 
 
 @njit(cache=True, nogil=True, inline="always")
-def lb_constants(p, tab_scale):
-    """The constants tuple ``c`` of :func:`_lb_sections` from the kernel parameters ``p``."""
-    a_ = p.aero
+def lb_constants(aero, table):
+    """The constants ``c`` of :func:`_lb_sections` (in its order) from the aero parameter group
+    ``aero`` (``p.aero``) and the static table (its position scale): the strip-theory and
+    Kirchhoff constants (eqs. 17-19), the L-B indicial, lag and vortex constants (Leishman &
+    Beddoes 1989) and the reciprocals the section loops multiply by. One definition for every
+    caller (single run and lock-step kernel).
+    """
+    a_ = aero
     v_low = a_.v_low
     return (a_.pitch_arm, v_low, 1.0 / (2.0 * v_low - v_low), a_.alpha_low, a_.alpha_high,
             1.0 / (a_.alpha_high - a_.alpha_low), a_.alpha0, a_.alpha1, 1.0 / a_.s1, 1.0 / a_.s2, a_.cn_alpha, a_.eta,
-            a_.cd0, a_.cm0, a_.k0, a_.k1, a_.k2, a_.half_rho_chord, a_.apparent_mass, a_.chord, a_.ea_arm, tab_scale,
-            2.0 * math.pi, a_.a1, a_.a2, 0.5 * a_.b1, 0.5 * a_.b2, 0.5 / a_.tp, 0.5 / a_.tv, 0.25 / a_.tf, a_.cn1,
-            a_.r0, a_.dalpha1, a_.x_cp, a_.tvl, 1.0 / a_.tvl, a_.two_over_c, a_.inv_sound)
+            a_.cd0, a_.cm0, a_.k0, a_.k1, a_.k2, a_.half_rho_chord, a_.apparent_mass, a_.chord, a_.ea_arm,
+            (table.shape[1] - 1) / (2.0 * math.pi), 2.0 * math.pi, a_.a1, a_.a2, 0.5 * a_.b1, 0.5 * a_.b2,
+            0.5 / a_.tp, 0.5 / a_.tv, 0.25 / a_.tf, a_.cn1, a_.r0, a_.dalpha1, a_.x_cp, a_.tvl, 1.0 / a_.tvl,
+            a_.two_over_c, a_.inv_sound)
 
 
 @njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
@@ -728,8 +734,7 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
     s_roll, c_roll = fm.sincos(roll)
     coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
-    n_tab = table.shape[1]
-    consts = lb_constants(p, (n_tab - 1) / (2.0 * math.pi))
+    consts = lb_constants(p.aero, table)
     if n_st > MAX_STATIONS:
         raise ValueError("_air_loads_lb: more than MAX_STATIONS stations")
     acc_e, acc_d = vs[0], vs[1]
@@ -1170,8 +1175,9 @@ def _step_with_events(dt, om0, om1, roll_spec, scal, eta, eta_dot, basis, contac
     estimate of the event, swaps its mode set and takes the rest (at most 8 sub-steps); then the
     stop extension rules and the tip / clearance tracking. ``trial`` (the lock-step kernel of
     :mod:`~blade_strike_ros.model.batched_kernels`): the contacts are settled already and the
-    whole step's RK4 trial is given in the rows ``ws[7:7 + 2 B]`` (new eta, new eta_dot), so
-    the first pass takes it instead of an RK4 step of its own.
+    whole step's RK4 trial is given in the rows ``ws[7:7 + 2 B]`` (new eta, new eta_dot) and
+    its Leishman-Beddoes state in ``lb_out``, so the first pass takes it instead of an RK4 step
+    of its own.
     """
     n_blades, n_modes = eta.shape
     droop, flap, tol = p.stops.droop_angle, p.stops.flap_angle, p.stops.lift_off_tol
@@ -1473,7 +1479,7 @@ class CompiledStepper:
     def load_batched(self, st: SimulatorState) -> float:
         """Load (or JIT-compile) the lock-step kernel of :meth:`advance_members` if this process
         has not yet (one member of ``st`` over no interval); returns the seconds spent (0 once
-        loaded, or where it is not used: Leishman-Beddoes)."""
+        loaded)."""
         from blade_strike_ros.model import batched_kernels as bk
         from blade_strike_ros.model.environment import WindOverDeck
 
@@ -1492,11 +1498,11 @@ class CompiledStepper:
         ``batch`` holds the :meth:`state_arrays` of every member with a leading member axis;
         ``roll_specs`` (M, 7); ``wind_tables`` one :meth:`wind_tables` triple per member.
 
-        ``batched`` (and a quasi-steady aero model or none): the members are split into
+        ``batched`` (every aero model): the members are split into
         ``threads`` groups of consecutive members, each advanced in lock-step by
         :func:`~blade_strike_ros.model.batched_kernels.advance_group` on its own thread
         (``nogil``); a member's result is its single run's to rounding (same events; see that
-        module). Otherwise (``batched=False``, the reference, or Leishman-Beddoes) each member
+        module). Otherwise (``batched=False``, the reference) each member
         is one :func:`simulate` call, the threads taking members from a shared queue; it is the
         very code of a single run, so the results are those of single runs bit for bit.
         """
