@@ -213,8 +213,6 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
         return
     nonlinear = p.aero.model == 1.0
     lb_model = p.aero.model == 2.0
-    gust = p.gust.kind
-    coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
     if n_st > CHUNK:
         raise ValueError("_air_loads_batch: more than CHUNK stations")
     per_chunk = min(4, max(1, CHUNK // n_st))  # blades per chunk
@@ -282,29 +280,8 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
                 acc_d = ad0 if q == 0 else (ad1 if q == 1 else (ad2 if q == 2 else ad3))
                 if not four:
                     kn._modal_sums(e_all[m], ed_all[m], b, bb0, se_t, sed_t, off, acc_e, acc_d)
-                slope, phi, w_dot, phi_dot = acc_e[:n_st], acc_e[n_st:2 * n_st], acc_d[:n_st], acc_d[n_st:2 * n_st]
-                omega = omegas[m]
-                wind = winds[m]
-                v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
-                s_roll, c_roll = roll_sc[0, m], roll_sc[1, m]
-                hub_rate = hub_hs[m] * rates[m]
-                psi_b = psis[m] + phase[b]
-                sin_p, cos_p = fm.sincos(psi_b)
-                windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
-                lv0, lv1, lv2_base = kn._level_air_velocity(p.gust, v_wod, cw, sw_, windward)
-                lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
-                lv2_base += vertical
-                theta_ctrl = coll + lon * cos_p + lat * sin_p
-                theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
-                base = q * n_st
-                for s in range(n_st):
-                    lv2 = lv2_base + lin * st_x[s]
-                    v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
-                    v2 = lv1 * s_roll + lv2 * c_roll
-                    r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
-                    r_up[base + s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
-                    r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
-                    r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
+                kn._blade_kinematics(p.gust, p.control, omegas[m], psis[m] + phase[b], winds[m], roll_sc[0, m], roll_sc[1, m],
+                                     hub_hs[m] * rates[m], st_r, st_x, st_twist, acc_e, acc_d, n_st, q * n_st, kin)
             # 2. the section arithmetic over the chunk: the single run's fissioned loops
             if lb_model:
                 for r in range(r0, r1):

@@ -207,6 +207,44 @@ def _level_air_velocity(g, v_wod, cw, sw_, windward):
     return v_wod * g.kappa_lat * cw, -v_wod * g.kappa_lat * sw_, lv2_base
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _blade_kinematics(g, control, omega, psi_b, wind, s_roll, c_roll, hub_rate, st_r, st_x, st_twist,
+                      acc_e, acc_d, n_st, base, kin):
+    """One blade's station kinematics into the flat rows ``kin`` = (u_t, u_p, theta,
+    theta_dot), elements ``base .. base + n_st`` (``SectionCore.kinematics`` of the numpy code).
+
+    The level-frame air velocity of the airwake (eqs. 10-12, :func:`_level_air_velocity`, the
+    linear gust's station term ``kappa_vert x windward``) turned by the roll (eq. 8) less the
+    roll-rate wind at the hub height (eq. 9, ``hub_rate`` = h_hub x roll rate), the control
+    pitch ``theta_0 + theta_1c cos psi + theta_1s sin psi`` and its rate, and the blade's
+    modal sums at its stations (:func:`_modal_sums`: ``acc_e`` = slope | twist, ``acc_d`` =
+    w_dot | twist rate). ``g`` the gust parameter group, ``control`` the control group,
+    ``psi_b`` the blade's azimuth, ``wind`` = (V_WOD, cos, sin of the WOD direction, the
+    direction, vertical wind). One definition for the quasi-steady, the Leishman-Beddoes and
+    the lock-step air loads (inlined into each, so each loop vectorises where it is used).
+    """
+    r_ut, r_up, r_th, r_thd = kin
+    slope, phi, w_dot, phi_dot = acc_e[:n_st], acc_e[n_st:2 * n_st], acc_d[:n_st], acc_d[n_st:2 * n_st]
+    v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
+    gust = g.kind
+    sin_p, cos_p = fm.sincos(psi_b)
+    windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
+    lv0, lv1, lv2_base = _level_air_velocity(g, v_wod, cw, sw_, windward)
+    lin = v_wod * g.kappa_vert * windward if gust == 2.0 else 0.0
+    lv2_base += vertical
+    coll, lon, lat = control.collective, control.theta_1c, control.theta_1s
+    theta_ctrl = coll + lon * cos_p + lat * sin_p
+    theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
+    for s in range(n_st):
+        lv2 = lv2_base + lin * st_x[s]
+        v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
+        v2 = lv1 * s_roll + lv2 * c_roll
+        r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
+        r_up[base + s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
+        r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
+        r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
+
+
 #: Scratch rows of :func:`_air_loads_qs` (each of length >= 2 S).
 QS_SCRATCH_ROWS = 2
 #: Elements (blade x station) of one pass of the quasi-steady section loops: the stack rows of
@@ -375,15 +413,11 @@ def _air_loads_qs(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     if p.aero.on == 0.0:
         return
     nonlinear = p.aero.model == 1.0
-    gust = p.gust.kind
-    v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
     s_roll, c_roll = fm.sincos(roll)
-    coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
     if n_st > MAX_STATIONS:
         raise ValueError("_air_loads_qs: more than MAX_STATIONS stations")
     acc_e = vs[0]
     acc_d = vs[1]
-    slope, phi, w_dot, phi_dot = acc_e[:n_st], acc_e[n_st:2 * n_st], acc_d[:n_st], acc_d[n_st:2 * n_st]
     # the rows on the stack (see _stack_row), QS_ROW elements each
     r_ut, r_up, r_th, r_thd = _stack_row(QS_ROW), _stack_row(QS_ROW), _stack_row(QS_ROW), _stack_row(QS_ROW)
     r_cth, r_uc, r_un, r_sp = _stack_row(QS_ROW), _stack_row(QS_ROW), _stack_row(QS_ROW), _stack_row(QS_ROW)
@@ -404,26 +438,9 @@ def _air_loads_qs(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     while b0 < n_blades:
         b1 = min(b0 + per_pass, n_blades)
         for b in range(b0, b1):
-            bb = basis[b]
-            psi_b = psi + phase[b]
-            sin_p, cos_p = fm.sincos(psi_b)
-            # level-frame air velocity (environment.gust_air_velocity): lv2 = lv2_base + lin * x
-            windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
-            lv0, lv1, lv2_base = _level_air_velocity(p.gust, v_wod, cw, sw_, windward)
-            lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
-            lv2_base += vertical
-            theta_ctrl = coll + lon * cos_p + lat * sin_p
-            theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
-            _modal_sums(e, ed, b, bb, se_t, sed_t, off, acc_e, acc_d)
-            base = (b - b0) * n_st
-            for s in range(n_st):
-                lv2 = lv2_base + lin * st_x[s]
-                v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
-                v2 = lv1 * s_roll + lv2 * c_roll
-                r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
-                r_up[base + s] = -v2 + w_dot[s] + (lv0 * cos_p + v1 * sin_p) * slope[s]
-                r_th[base + s] = theta_ctrl + st_twist[s] + phi[s]
-                r_thd[base + s] = theta_ctrl_dot + phi_dot[s]
+            _modal_sums(e, ed, b, basis[b], se_t, sed_t, off, acc_e, acc_d)
+            _blade_kinematics(p.gust, p.control, omega, psi + phase[b], wind, s_roll, c_roll, hub_rate, st_r,
+                              st_x, st_twist, acc_e, acc_d, n_st, (b - b0) * n_st, kin)
         n = (b1 - b0) * n_st
         if nonlinear:
             _qs_sections(True, n, kin, work, out, dr, table, consts)
@@ -730,10 +747,7 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     gen[:, :] = 0.0
     if p.aero.on == 0.0:
         return
-    gust = p.gust.kind
-    v_wod, cw, sw_, direction, vertical = wind[0], wind[1], wind[2], wind[3], wind[4]
     s_roll, c_roll = fm.sincos(roll)
-    coll, lon, lat = p.control.collective, p.control.theta_1c, p.control.theta_1s
     consts = lb_constants(p.aero, table)
     if n_st > MAX_STATIONS:
         raise ValueError("_air_loads_lb: more than MAX_STATIONS stations")
@@ -766,26 +780,10 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
     while b0 < n_blades:
         b1 = min(b0 + per_pass, n_blades)
         for b in range(b0, b1):
-            bb = basis[b]
-            psi_b = psi + phase[b]
-            sin_p, cos_p = fm.sincos(psi_b)
-            windward = fm.sincos(psi_b - math.pi + direction)[1] if gust >= 2.0 else 0.0
-            lv0, lv1, lv2_base = _level_air_velocity(p.gust, v_wod, cw, sw_, windward)
-            lin = v_wod * p.gust.kappa_vert * windward if gust == 2.0 else 0.0
-            lv2_base += vertical
-            theta_ctrl = coll + lon * cos_p + lat * sin_p
-            theta_ctrl_dot = omega * (-lon * sin_p + lat * cos_p)
-            _modal_sums(e, ed, b, bb, se_t, sed_t, off, acc_e, acc_d)
+            _modal_sums(e, ed, b, basis[b], se_t, sed_t, off, acc_e, acc_d)
             base = (b - b0) * n_st
-            # kinematics (environment.gust_air_velocity with roll, SectionCore.kinematics)
-            for s in range(n_st):
-                lv2 = lv2_base + lin * st_x[s]
-                v1 = lv1 * c_roll - lv2 * s_roll - hub_rate
-                v2 = lv1 * s_roll + lv2 * c_roll
-                r_ut[base + s] = omega * st_r[s] + lv0 * sin_p - v1 * cos_p
-                r_up[base + s] = -v2 + acc_d[s] + (lv0 * cos_p + v1 * sin_p) * acc_e[s]
-                r_th[base + s] = theta_ctrl + st_twist[s] + acc_e[n_st + s]
-                r_thd[base + s] = theta_ctrl_dot + acc_d[n_st + s]
+            _blade_kinematics(p.gust, p.control, omega, psi + phase[b], wind, s_roll, c_roll, hub_rate, st_r,
+                              st_x, st_twist, acc_e, acc_d, n_st, base, kin)
             for s in range(n_st):
                 st0[base + s], st1[base + s], st2[base + s] = lb_in[0, b, s], lb_in[1, b, s], lb_in[2, b, s]
                 st3[base + s], st4[base + s], st5[base + s] = lb_in[3, b, s], lb_in[4, b, s], lb_in[5, b, s]
