@@ -270,6 +270,30 @@ def _qs_constants(aero, table):
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _flow_angles(n, r_ut, r_up, r_th, r_thd, r_cth, r_uc, r_un, r_sp, r_a34, r_al, pitch_arm):
+    """The first three section loops of :func:`_qs_sections` and :func:`_lb_sections` over
+    ``n`` elements: from the u_t, u_p, theta, theta_dot rows, cos theta ``r_cth``, the
+    chordwise and normal velocities ``r_uc``, ``r_un`` and the speed ``r_sp`` (loop 1, one
+    :func:`~blade_strike_ros.model.fastmath.sincos`), the angle of attack at 3/4 chord
+    ``r_a34`` (the pitch-rate term ``theta_dot pitch_arm``, loop 2) and the flow angle
+    ``r_al`` (loop 3; :func:`~blade_strike_ros.model.fastmath.atan2`). Inlined: each loop
+    vectorises.
+    """
+    for i in range(n):
+        u_t = r_ut[i]
+        u_p = r_up[i]
+        sth, cth = fm.sincos(r_th[i])
+        r_cth[i] = cth
+        r_uc[i] = u_t * cth + u_p * sth
+        r_un[i] = u_t * sth - u_p * cth
+        r_sp[i] = math.sqrt(u_t * u_t + u_p * u_p)
+    for i in range(n):
+        r_a34[i] = fm.atan2(r_un[i] + r_thd[i] * pitch_arm, r_uc[i])
+    for i in range(n):
+        r_al[i] = fm.atan2(r_un[i], r_uc[i])
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _qs_sections(nonlinear, n, kin, work, out, dr, table, c):
     """Quasi-steady section loads of ``n`` elements (blade stations) in flat rows.
 
@@ -285,7 +309,7 @@ def _qs_sections(nonlinear, n, kin, work, out, dr, table, c):
 
     1. sin/cos of theta, the chordwise and normal velocities, the speed;
     2. alpha at 3/4 chord (:func:`~blade_strike_ros.model.fastmath.atan2`);
-    3. alpha;
+    3. alpha (loops 1-3: :func:`_flow_angles`, shared with :func:`_lb_sections`);
     4. (nonlinear) the separation point f, cn and cc (Kirchhoff);
     5. the static-table weight ``w`` and position, the coefficients as attached flow
        (``w`` = 0, its usual case: ``c + 0 (t - c)`` is ``c`` exactly) and the loads;
@@ -298,18 +322,7 @@ def _qs_sections(nonlinear, n, kin, work, out, dr, table, c):
     (pitch_arm, v_low, inv_speed_width, a_lo, inv_alpha_width, alpha0, alpha1, inv_s1, inv_s2, cna, eta_c, cd0,
      cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi) = c
     n_tab = table.shape[1]
-    for i in range(n):
-        u_t = r_ut[i]
-        u_p = r_up[i]
-        sth, cth = fm.sincos(r_th[i])
-        r_cth[i] = cth
-        r_uc[i] = u_t * cth + u_p * sth
-        r_un[i] = u_t * sth - u_p * cth
-        r_sp[i] = math.sqrt(u_t * u_t + u_p * u_p)
-    for i in range(n):
-        r_a34[i] = fm.atan2(r_un[i] + r_thd[i] * pitch_arm, r_uc[i])
-    for i in range(n):
-        r_al[i] = fm.atan2(r_un[i], r_uc[i])
+    _flow_angles(n, r_ut, r_up, r_th, r_thd, r_cth, r_uc, r_un, r_sp, r_a34, r_al, pitch_arm)
     if nonlinear:
         for i in range(n):
             a_eff = r_a34[i] - alpha0
@@ -493,7 +506,8 @@ def _lb_sections(zero_step, n, kin, dts, started_rows, work, state, out, dr, tab
     re-order buffer):
 
     1. sin/cos of theta, the chordwise and normal velocities, the speed;
-    2. alpha at 3/4 chord; 3. alpha (:func:`~blade_strike_ros.model.fastmath.atan2`);
+    2. alpha at 3/4 chord; 3. alpha (:func:`~blade_strike_ros.model.fastmath.atan2`; loops 1-3:
+       :func:`_flow_angles`, shared with :func:`_qs_sections`);
     4. load factors (kq, q c, cos/sin of the flow angle, apparent-mass terms), static-table
        weight w and position, the L-B inputs alpha (clipped), gate = 1 - w, ds, beta^2 ds;
     5. attached flow (fields 0-4: alpha, X, Y, cn_c, D_p) and the separation lag factor
@@ -515,18 +529,7 @@ def _lb_sections(zero_step, n, kin, dts, started_rows, work, state, out, dr, tab
      cd0, cm0, k0, k1, k2, hrc, app_mass, chord, ea_arm, tab_scale, two_pi, a1, a2, half_b1, half_b2, half_inv_tp,
      half_inv_tv, quarter_inv_tf, cn1, r0, dalpha1, x_cp, tvl, inv_tvl, two_over_c, inv_sound) = c
     n_tab = table.shape[1]
-    for i in range(n):
-        u_t = r_ut[i]
-        u_p = r_up[i]
-        sth, cth = fm.sincos(r_th[i])
-        r_cth[i] = cth
-        r_uc[i] = u_t * cth + u_p * sth
-        r_un[i] = u_t * sth - u_p * cth
-        r_sp[i] = math.sqrt(u_t * u_t + u_p * u_p)
-    for i in range(n):
-        r_a34[i] = fm.atan2(r_un[i] + r_thd[i] * pitch_arm, r_uc[i])
-    for i in range(n):
-        r_al[i] = fm.atan2(r_un[i], r_uc[i])
+    _flow_angles(n, r_ut, r_up, r_th, r_thd, r_cth, r_uc, r_un, r_sp, r_a34, r_al, pitch_arm)
     for i in range(n):
         theta_dot = r_thd[i]
         u_chord = r_uc[i]
