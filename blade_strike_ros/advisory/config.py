@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from blade_strike_ros.advisory.tail import TAIL_METHODS
+from blade_strike_ros.advisory.tail import MEMBER_SAMPLING, TAIL_METHODS
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.aero import AERO_MODELS  # re-exported
 from blade_strike_ros.model.environment import GUST_MODELS  # re-exported
@@ -138,6 +138,12 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
                   "held); posterior = the window's Gauss-Markov posterior per axis "
                   "(advisory/statistics.py; docs/skill.md: wider, costs availability with few "
                   "members)", choices=PARAMETER_DRAWS),
+    ParameterSpec("ensemble_member_sampling", "string", "antithetic",
+                  "how the random members are drawn: independent; or antithetic = pairs "
+                  "(members 1, 2 / 3, 4 / ...) with mirrored normals (gust histories, mean "
+                  "and sigma offsets, roll errors), the mean offsets stratified over the "
+                  "pairs; the tail accounts for the pairing (advisory/tail.py; docs/skill.md)",
+                  choices=MEMBER_SAMPLING),
     ParameterSpec("max_risk", "double", 0.1,
                   "largest estimated P(clearance < criterion) that still allows GO", 0.0, 0.5),
     ParameterSpec("decision_quantile", "double", 0.1,
@@ -280,6 +286,7 @@ class AdvisorConfig:
     lookahead_mode: str = "ensemble"
     ensemble_members: int = 6
     ensemble_parameter_draws: str = "point"
+    ensemble_member_sampling: str = "antithetic"
     max_risk: float = 0.1
     decision_quantile: float = 0.1
     ensemble_tail: str = "student-t"

@@ -485,6 +485,7 @@ class AdvisorCore:
             extension_guard_rev=c.droop_extension_guard_rev,
             extension_branches=c.droop_extension_branches,
             parameter_draws=c.ensemble_parameter_draws,
+            member_sampling=c.ensemble_member_sampling,
             branch_lead_s=c.droop_extension_branch_lead_s,
             # before min_history_s only the mean-wind member can decide (a NO-GO), so only
             # it is run

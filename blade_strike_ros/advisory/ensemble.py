@@ -61,6 +61,7 @@ from blade_strike_ros.advisory.statistics import (
     WindEstimate,
 )
 from blade_strike_ros.advisory.tail import (
+    MEMBER_SAMPLING,
     branch_strike_shares,
     counting_probability,
     ensemble_tail,
@@ -121,6 +122,7 @@ class EnsembleRequest:
     extension_branches: int = 1  # droop_extension_branches (1: no split)
     parameter_draws: str = "point"  # ensemble_parameter_draws (point | posterior)
     branch_lead_s: float = 2.0  # droop_extension_branch_lead_s
+    member_sampling: str = "independent"  # ensemble_member_sampling (independent | antithetic)
 
     def run(self, model: Any, phase: RotorPhase, inputs: ModelInputs) -> Prediction:
         """Run this ensemble on ``model`` (:func:`run_ensemble`); the look-ahead runners call it."""
@@ -177,14 +179,15 @@ def clopper_pearson_upper(k: int, n: int, confidence: float = 0.9) -> float:
 
 
 def member_winds(wind: WindEstimate, members: int, horizon_s: float,
-                 rng: np.random.Generator, posterior: bool = False) -> np.ndarray:
+                 rng: np.random.Generator, posterior: bool = False,
+                 sampling: str = "independent") -> np.ndarray:
     """Wind histories of the members, (members, n, 3) ship frame [m/s]; member 0 the mean.
 
     Random members (:func:`member_draws`): each draws its own mean, sigma and time scale per
     axis (:func:`member_parameters`), then a stationary Gauss-Markov history with them
     (:mod:`blade_strike_ros.model.turbulence`, exact recursion ``a = exp(-dt/T)``).
     """
-    return member_draws(wind, members, horizon_s, rng, posterior).winds
+    return member_draws(wind, members, horizon_s, rng, posterior, sampling).winds
 
 
 @dataclass(frozen=True)
@@ -209,8 +212,74 @@ class MemberDraws:
     time_scales_s: np.ndarray
 
 
+def antithetic_pairs(n_random: int, sampling: str) -> int:
+    """Number of antithetic pairs among ``n_random`` random members (members 1, 2 / 3, 4 /
+    ...; an odd last member is independent): ``n_random // 2`` for ``antithetic``, else 0.
+    """
+    if sampling not in MEMBER_SAMPLING:
+        raise ValueError(f"member sampling {sampling!r}, expected one of {MEMBER_SAMPLING}")
+    return max(0, int(n_random)) // 2 if sampling == "antithetic" else 0
+
+
+def paired_normals(rng: np.random.Generator, n_random: int, shape: tuple[int, ...],
+                   antithetic: bool) -> np.ndarray:
+    """Standard normals ``(n_random, *shape)``: independent, or antithetic pairs.
+
+    Antithetic (Hammersley and Morton 1956; e.g. Glasserman, *Monte Carlo Methods in
+    Financial Engineering*, 2004, section 4.2): random member 2j+1 takes minus the normals
+    of member 2j (j < n_random // 2), an odd last member its own. Every member is still
+    exactly N(0, 1) per element (its marginal is the independent one), and the two members
+    of a pair are exchangeable; the mean of a pair of any odd functional of the normals is
+    exact, and that of a monotone one has a smaller variance than two independent draws'.
+    """
+    if not antithetic:
+        return rng.standard_normal((n_random, *shape))
+    p = n_random // 2
+    z = rng.standard_normal((p + n_random % 2, *shape))
+    out = np.empty((n_random, *shape))
+    out[0:2 * p:2] = z[:p]
+    out[1:2 * p:2] = -z[:p]
+    if n_random % 2:
+        out[-1] = z[p]
+    return out
+
+
+def symmetric_stratified_normals(rng: np.random.Generator, n_random: int, columns: int,
+                                 mirror: bool = True) -> np.ndarray:
+    """Standard normals ``(n_random, columns)`` of a symmetric Latin hypercube over pairs.
+
+    Each column (a low-order driver: one axis of the members' mean or sigma offset) is
+    stratified over the p = n_random // 2 pairs (Latin hypercube: McKay, Beckman and Conover,
+    Technometrics 21, 1979; symmetric: Ye, Li and Sudjianto, J. Stat. Plan. Inference 90,
+    2000). ``mirror`` (a location driver, the mean offset): pair j takes ``+-|z_j|`` with
+    ``|z_j|`` the half-normal quantile of ``(pi_j + U_j) / p`` (pi a random permutation of the
+    strata, U uniform) and a random sign; not ``mirror`` (a scale driver, the sigma offset,
+    which must not flip with the gusts): both members of pair j take ``z_j``, the normal
+    quantile of ``(pi_j + U_j) / p``. An odd last member draws its own N(0, 1). So each member
+    is marginally exactly N(0, 1), and the pairs cover the driver's distribution evenly
+    instead of clustering (the members' mean offsets no longer all fall on one side by chance).
+    """
+    from scipy.stats import norm
+
+    p = n_random // 2
+    out = np.empty((n_random, columns))
+    if p:
+        u = (np.argsort(rng.random((columns, p)), axis=1) + rng.random((columns, p))) / p
+        u = np.clip(u, 1e-12, 1.0 - 1e-12).T  # (p, columns)
+        if mirror:
+            z = norm.ppf(0.5 + 0.5 * u) * np.where(rng.random((p, columns)) < 0.5, -1.0, 1.0)
+            out[0:2 * p:2], out[1:2 * p:2] = z, -z
+        else:
+            z = norm.ppf(u)
+            out[0:2 * p:2], out[1:2 * p:2] = z, z
+    if n_random % 2:
+        out[-1] = rng.standard_normal(columns)
+    return out
+
+
 def member_parameters(wind: WindEstimate, n_random: int, rng: np.random.Generator,
-                      posterior: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                      posterior: bool = False,
+                      antithetic: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each random member's (mean, sigma, T) per axis, each (n_random, 3).
 
     Default (``ensemble_parameter_draws: point``): mean ~ N(m, se_m), sigma ~ N(sigma,
@@ -226,10 +295,15 @@ def member_parameters(wind: WindEstimate, n_random: int, rng: np.random.Generato
     sigmas = np.empty((n_random, 3))
     scales = np.full((n_random, 3), scale)
     if not posterior or wind.posterior is None:
-        means[:] = mean + np.asarray(wind.mean_stderr_m_s) * rng.standard_normal((n_random, 3))
+        if antithetic:  # stratified over the pairs; mean offsets +-z, sigma shared by a pair
+            z_mean = symmetric_stratified_normals(rng, n_random, 3)
+            z_sigma = symmetric_stratified_normals(rng, n_random, 3, mirror=False)
+        else:
+            z_mean = rng.standard_normal((n_random, 3))
+            z_sigma = rng.standard_normal((n_random, 3))
+        means[:] = mean + np.asarray(wind.mean_stderr_m_s) * z_mean
         sigmas[:] = np.clip(np.asarray(wind.sigma_m_s)
-                            + np.asarray(wind.sigma_stderr_m_s) * rng.standard_normal((n_random, 3)),
-                            0.0, None)
+                            + np.asarray(wind.sigma_stderr_m_s) * z_sigma, 0.0, None)
         return means, sigmas, scales
     for axis, post in enumerate(wind.posterior):
         if post is None:
@@ -240,8 +314,21 @@ def member_parameters(wind: WindEstimate, n_random: int, rng: np.random.Generato
 
 
 def member_draws(wind: WindEstimate, members: int, horizon_s: float,
-                 rng: np.random.Generator, posterior: bool = False) -> MemberDraws:
-    """:func:`member_winds` with what they were drawn from (:class:`MemberDraws`)."""
+                 rng: np.random.Generator, posterior: bool = False,
+                 sampling: str = "independent") -> MemberDraws:
+    """:func:`member_winds` with what they were drawn from (:class:`MemberDraws`).
+
+    ``sampling`` (``ensemble_member_sampling``): ``independent`` draws, or ``antithetic``
+    pairs of random members (1, 2 / 3, 4 / ...): the second of a pair takes minus the first's
+    standard normals of the Gauss-Markov history (its stationary start and every
+    innovation, so with the same T its unit history is exactly minus the first's) and of its
+    mean offset, and the same sigma, so a pair's two winds mirror each other about the
+    estimated mean (the pair's mean of a functional linear in the wind is exact); the mean
+    and sigma offsets are also stratified over the pairs
+    (:func:`symmetric_stratified_normals`; with ``posterior`` draws only the histories are
+    paired). Each member keeps exactly the marginal distribution of an independent draw;
+    what changes is their joint draw, which :func:`.tail.predictive_moments` accounts for.
+    """
     from scipy.signal import lfilter
 
     mean = np.asarray(wind.mean_m_s)
@@ -252,10 +339,11 @@ def member_draws(wind: WindEstimate, members: int, horizon_s: float,
     if n_random <= 0:
         empty = np.empty((0, 3))
         return MemberDraws(out, np.empty((0, times_n, 3)), empty, empty, empty)
-    means, sigmas, scales = member_parameters(wind, n_random, rng, posterior)
+    antithetic = antithetic_pairs(n_random, sampling) > 0
+    means, sigmas, scales = member_parameters(wind, n_random, rng, posterior, antithetic)
     # unit-variance stationary Gauss-Markov per member and axis, each with its own T (the
     # exact recursion of model/turbulence.py: u_0 ~ N(0, 1), u_k = a u_{k-1} + sqrt(1-a^2) xi)
-    noise = rng.standard_normal((n_random, 3, times_n))
+    noise = paired_normals(rng, n_random, (3, times_n), antithetic)
     u = np.empty((n_random, times_n, 3))
     for j in range(n_random):
         for axis in range(3):
@@ -296,9 +384,11 @@ def branch_winds(draws: MemberDraws, split_time_s: float, branches: int,
 
 
 def member_rolls(roll: RollEstimate | None, start_time_s: float, members: int, horizon_s: float,
-                 hub_height_m: float, rng: np.random.Generator) -> tuple[list[Any], str]:
+                 hub_height_m: float, rng: np.random.Generator,
+                 antithetic: bool = False) -> tuple[list[Any], str]:
     """Roll of each member (``ShipRoll`` from the look-ahead start, or ``None`` = held) and
-    how the phases were spread (``"none"``, ``"fitted"``, ``"uniform"``).
+    how the phases were spread (``"none"``, ``"fitted"``, ``"uniform"``); ``antithetic``:
+    the normals of phase, amplitude and period in pairs (:func:`paired_normals`).
     """
     from blade_strike_ros.model.environment import ShipRoll
 
@@ -315,10 +405,12 @@ def member_rolls(roll: RollEstimate | None, start_time_s: float, members: int, h
         phases = 2.0 * math.pi * (np.arange(n_random) + rng.uniform()) / n_random
         rng.shuffle(phases)
     else:
-        phases = phase0 + roll.phase_stderr_at(start_time_s) * rng.standard_normal(n_random)
-    amps = np.clip(roll.amplitude_rad + roll.amplitude_stderr_rad * rng.standard_normal(n_random),
-                   0.0, MAX_ROLL_RAD)
-    periods = np.clip(roll.period_s + roll.period_stderr_s * rng.standard_normal(n_random),
+        phases = (phase0 + roll.phase_stderr_at(start_time_s)
+                  * paired_normals(rng, n_random, (), antithetic))
+    amps = np.clip(roll.amplitude_rad + roll.amplitude_stderr_rad
+                   * paired_normals(rng, n_random, (), antithetic), 0.0, MAX_ROLL_RAD)
+    periods = np.clip(roll.period_s + roll.period_stderr_s
+                      * paired_normals(rng, n_random, (), antithetic),
                       0.5 * roll.period_s, 2.0 * roll.period_s)
     for a, p, ph in zip(amps, periods, phases):
         out.append(ShipRoll(float(a), float(p), float(ph % (2.0 * math.pi)), hub_height_m))
@@ -372,10 +464,12 @@ def run_ensemble(model: Any, phase: RotorPhase, inputs: ModelInputs,
     n = 1 if request.mean_only else max(1, int(request.members))
     rng = np.random.default_rng(int(request.seed))
     draws = member_draws(stats.wind, n, request.horizon_s, rng,
-                         posterior=request.parameter_draws == "posterior")
+                         posterior=request.parameter_draws == "posterior",
+                         sampling=request.member_sampling)
     winds_arr = draws.winds
     hub = float(getattr(model, "hub_height_m", 0.0) or 0.0)
-    rolls, spread = member_rolls(stats.roll, request.start_time_s, n, request.horizon_s, hub, rng)
+    rolls, spread = member_rolls(stats.roll, request.start_time_s, n, request.horizon_s, hub, rng,
+                                 antithetic=antithetic_pairs(n - 1, request.member_sampling) > 0)
     times = WIND_DT_S * np.arange(winds_arr.shape[1])
     winds = [WindHistory(times, winds_arr[i]) for i in range(n)]
     batched = getattr(model, "predict_members", None)
@@ -423,7 +517,8 @@ def run_ensemble(model: Any, phase: RotorPhase, inputs: ModelInputs,
     branch_sets = tuple(tuple(p.branch_clearances_m) for p in preds) if split is not None else None
     tail = ensemble_tail(clear, request.criterion_m, request.quantile, request.tail,
                          request.spread_inflation, location_shift=request.location_shift,
-                         marginal=marginal, branches=branch_sets)
+                         marginal=marginal, branches=branch_sets,
+                         pairs=antithetic_pairs(n - 1, request.member_sampling))
     shares = (branch_strike_shares(clear[1:], branch_sets[1:]) if branch_sets is not None and n > 1
               else [])
     q = tail.quantile_clearance_m
@@ -441,6 +536,7 @@ def run_ensemble(model: Any, phase: RotorPhase, inputs: ModelInputs,
         marginal_extension_members=int(np.count_nonzero(marginal)),
         branch_clearances_m=branch_sets if branch_sets is not None else (),
         split_time_s=split, branch_strike_fraction=float(np.mean(shares)) if shares else 0.0,
+        member_sampling=request.member_sampling,
     )
     return Prediction(q, closest.time_of_min_s, q <= 0.0, mean_pred.horizon_s,
                       ensemble=summary)

@@ -188,6 +188,9 @@ class EnsembleSummary:
     branch_strike_fraction
         Mean over the random members of the share of their branches (the member itself
         included) that reached contact (0 when not split).
+    member_sampling
+        How the random members were drawn: ``independent`` or ``antithetic`` pairs (members
+        1, 2 / 3, 4 / ...; ``ensemble_member_sampling``).
     """
 
     members: int
@@ -211,6 +214,7 @@ class EnsembleSummary:
     branch_clearances_m: tuple[tuple[float, ...], ...] = ()
     split_time_s: float | None = None
     branch_strike_fraction: float = 0.0
+    member_sampling: str = "independent"
 
 
 class AdvisorModel(Protocol):

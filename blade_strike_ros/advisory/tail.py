@@ -46,6 +46,21 @@ the criterion and a low quantile of the minimum. Two estimators:
       (``droop_extension_branches``, :mod:`.ensemble`): the Student-t body stays the members'
       own runs, and the contact guard counts over all runs (members and branches).
 
+**Antithetic members** (``ensemble_member_sampling: antithetic``, :mod:`.ensemble`): the
+random members come in pairs whose normals are mirrored, so they are not N independent draws
+and the iid formulas above are wrong for them (the sample variance of pairs with correlation
+rho < 0 overstates sigma^2 and the spread of ``xbar`` is no longer ``sigma^2 / N``).
+:func:`predictive_moments` uses the pair structure instead: from the total sum of squares A
+and the within-pair sum B = sum_j (x_j - x_j')^2 / 2 of p pairs among n members, the method
+of moments gives unbiased estimates of the marginal variance and the pair covariance c,
+``sigma^2 = (A - 2B/n) / (n - 1 - 2p/n)`` and ``c = sigma^2 - B/p``; then
+``var(xbar) = (n sigma^2 + 2 p c) / n^2`` and the predictive scale is
+``sqrt(sigma^2 + var(xbar))`` (iid: ``s sqrt(1 + 1/n)``). The degrees of freedom of the t are
+those of sigma^2 by Satterthwaite's approximation (within-pair part p, the rest n - 1 - p):
+when a pair's members mirror each other (rho near -1) the second member adds nothing about the
+spread, and the t widens accordingly. With independent members (p = 0) everything reduces to
+the iid formulas above, bit for bit.
+
 **Member 0 is not a draw.** The ensemble's member 0 runs the estimated mean wind without
 turbulence (issue 11: the mean-wind member is always included); the others are random draws.
 Gusts lower the minimum clearance, so member 0 is systematically the most optimistic member
@@ -68,12 +83,14 @@ from scipy.stats import t as student_t
 
 #: Tail estimators ``ensemble_tail`` may name.
 TAIL_METHODS = ("student-t", "count")
+#: How the random members are sampled (``ensemble_member_sampling``; :mod:`.ensemble`).
+MEMBER_SAMPLING = ("independent", "antithetic")
 #: Members are limited at this clearance before the tail is estimated [m] (contact).
 FLOOR_M = 0.0
 #: Version of :func:`ensemble_tail` (stored with cached skill cases): 1 = every member in the
 #: Student-t tail, 2 = the mean-wind member 0 left out of it, 3 = droop-stop branches counted
-#: as runs in the contact guard.
-TAIL_VERSION = 3
+#: as runs in the contact guard, 4 = antithetic pairs (:func:`predictive_moments`).
+TAIL_VERSION = 4
 
 
 @dataclass(frozen=True)
@@ -107,12 +124,49 @@ def counting_probability(k: int, n: int) -> float:
     return (k + 0.5) / (n + 1.0)
 
 
+def predictive_moments(x: np.ndarray, pairs: int = 0) -> tuple[float, float, float, float]:
+    """Mean, marginal standard deviation, standard error of the mean and degrees of freedom
+    of n member values whose first ``2 * pairs`` form antithetic pairs (0, 1), (2, 3), ...
+    (the rest independent): see the module doc. ``pairs`` 0 (or too few values to separate
+    the pair covariance: n - 1 - 2p/n <= 0): the iid ``(xbar, s, s / sqrt(n), n - 1)``.
+
+    The estimates are moment estimates for any pair-exchangeable population (no normality
+    needed; sigma^2 and c are unbiased, var(xbar) is limited at 0); the t degrees of freedom
+    (Satterthwaite) are approximate.
+    """
+    x = np.asarray(x, dtype=float).ravel()
+    n = int(x.size)
+    mean = float(x.mean())
+    if n < 2:
+        return mean, 0.0, 0.0, 0.0
+    p = max(0, min(int(pairs), n // 2))
+    denom = n - 1.0 - 2.0 * p / n
+    if p == 0 or denom <= 0.0:
+        s = float(x.std(ddof=1))
+        return mean, s, s / math.sqrt(n), float(n - 1)
+    a = float(np.sum((x - mean) ** 2))
+    b = 0.5 * float(np.sum((x[0:2 * p:2] - x[1:2 * p:2]) ** 2))
+    v_within = b / (2.0 * p)  # sigma^2 (1 - rho) / 2, from p pair differences
+    var = (a - 2.0 * b / n) / denom  # > 0: a >= b (a holds the within-pair sum)
+    c = var - b / p  # the pair covariance (unbiased; may stray below -var by chance)
+    var_mean = max(0.0, (n * var + 2.0 * p * c) / (n * n))
+    rest = n - 1 - p
+    v_rest = max(0.0, var - v_within)
+    if var <= 0.0:
+        dof = float(n - 1)
+    else:
+        den = v_within ** 2 / p + (v_rest ** 2 / rest if rest > 0 else 0.0)
+        dof = float(np.clip(var * var / den, 1.0, n - 1)) if den > 0.0 else float(n - 1)
+    return mean, math.sqrt(var), math.sqrt(var_mean), dof
+
+
 def ensemble_tail(member_clearances_m: np.ndarray | list[float] | tuple[float, ...],
                   criterion_m: float, quantile: float, method: str = "student-t",
                   spread_inflation: float = 1.0, floor_m: float = FLOOR_M,
                   location_shift: float = 0.0,
                   marginal: np.ndarray | list[bool] | tuple[bool, ...] | None = None,
-                  branches: tuple[tuple[float, ...], ...] | None = None) -> TailEstimate:
+                  branches: tuple[tuple[float, ...], ...] | None = None,
+                  pairs: int = 0, contact_guard: bool = True) -> TailEstimate:
     """:func:`tail_estimate` of an ensemble whose member 0 is the mean-wind member.
 
     ``student-t``: the tail of the random members 1..N-1 (with at least 2 of them), a strike
@@ -123,6 +177,8 @@ def ensemble_tail(member_clearances_m: np.ndarray | list[float] | tuple[float, .
     (N tuples, ``student-t`` only): each member's extra branches from the split before the
     droop stops may extend (member 0's are ignored: the mean wind has no gusts to branch).
     The Student-t body stays that of the members' own winds (one draw each, as fitted).
+    ``pairs``: antithetic pairs among the random members 1..N-1 (members 1, 2 / 3, 4 / ...;
+    :func:`predictive_moments`).
     """
     x = np.asarray(member_clearances_m, dtype=float).ravel()
     if method == "count" or x.size < 3:
@@ -134,7 +190,8 @@ def ensemble_tail(member_clearances_m: np.ndarray | list[float] | tuple[float, .
     return tail_estimate(x[1:], criterion_m, quantile, method, spread_inflation, floor_m,
                          also_struck=int(x[0] <= floor_m or flags[0]), location_shift=location_shift,
                          flagged=int(np.count_nonzero(flags[1:] & (x[1:] > floor_m))),
-                         branches=None if branches is None else tuple(tuple(b) for b in branches[1:]))
+                         branches=None if branches is None else tuple(tuple(b) for b in branches[1:]),
+                         pairs=pairs, contact_guard=contact_guard)
 
 
 def marginal_extension(waits_s: np.ndarray | list[float] | tuple[float, ...],
@@ -159,7 +216,8 @@ def tail_estimate(clearances_m: np.ndarray | list[float] | tuple[float, ...], cr
                   quantile: float, method: str = "student-t", spread_inflation: float = 1.0,
                   floor_m: float = FLOOR_M, also_struck: int = 0,
                   location_shift: float = 0.0, flagged: int = 0,
-                  branches: tuple[tuple[float, ...], ...] | None = None) -> TailEstimate:
+                  branches: tuple[tuple[float, ...], ...] | None = None,
+                  pairs: int = 0, contact_guard: bool = True) -> TailEstimate:
     """P(below criterion) and the decision quantile from the members' minimum clearances.
 
     Parameters
@@ -195,6 +253,12 @@ def tail_estimate(clearances_m: np.ndarray | list[float] | tuple[float, ...], cr
         of different members (intra-member correlation of contact about 0, ``docs/skill.md``),
         so the runs count as independent draws. ``flagged`` members count their own run. The
         empirical quantile is that of all runs, each member weighing 1/N in total.
+    pairs
+        The first ``2 * pairs`` clearances are antithetic pairs (``student-t`` only; the
+        location, scale and degrees of freedom of :func:`predictive_moments`).
+    contact_guard
+        False: no contact guard (the Student-t alone; for the skill study's comparison only,
+        the advisor always guards).
 
     Raises
     ------
@@ -225,9 +289,10 @@ def tail_estimate(clearances_m: np.ndarray | list[float] | tuple[float, ...], cr
                             s_raw * math.sqrt(1.0 + 1.0 / n))
     x = np.maximum(x, floor_m)
     q_empirical = float(np.quantile(x, quantile))
-    s = float(x.std(ddof=1)) if n >= 2 else 0.0
-    mean = float(x.mean()) - location_shift * s
-    scale = spread_inflation * s * math.sqrt(1.0 + 1.0 / n)
+    centre, s, se_mean, dof_t = predictive_moments(x, pairs)
+    mean = centre - location_shift * s
+    scale = spread_inflation * (s * math.sqrt(1.0 + 1.0 / n) if pairs <= 0
+                                else math.sqrt(s * s + se_mean * se_mean))
     if n < 2 or scale <= 1e-12 * max(1.0, abs(mean)):
         # no spread to extrapolate from (one member, or all identical: steady wind): the
         # members are the answer (one member: the count, 1/4 or 3/4; a cut-short ensemble
@@ -235,9 +300,8 @@ def tail_estimate(clearances_m: np.ndarray | list[float] | tuple[float, ...], cr
         p = float(mean < criterion_m) if n >= 2 else p_count
         q = min(mean, q_empirical)
     else:
-        dof = n - 1
-        p = float(student_t.cdf((criterion_m - mean) / scale, dof))
-        q = float(mean + scale * student_t.ppf(quantile, dof)) if quantile > 0.0 else q_empirical
+        p = float(student_t.cdf((criterion_m - mean) / scale, dof_t))
+        q = float(mean + scale * student_t.ppf(quantile, dof_t)) if quantile > 0.0 else q_empirical
     struck = int(np.count_nonzero(x <= floor_m))
     runs = n
     if branches is not None:
@@ -247,7 +311,7 @@ def tail_estimate(clearances_m: np.ndarray | list[float] | tuple[float, ...], cr
         runs += sum(len(b) for b in branches)
         q_empirical = min(q_empirical, weighted_quantile(x, branches, quantile, floor_m))
     struck += int(also_struck) + int(flagged)
-    if struck > 0:  # a second mode (a strike; droop stop failed to extend): at least the count
+    if struck > 0 and contact_guard:  # a second mode (a strike; droop stop failed to extend): at least the count
         total = runs + int(also_struck)
         p = max(p, counting_probability(min(struck, total), total))
         q = min(q, q_empirical)

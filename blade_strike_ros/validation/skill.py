@@ -359,6 +359,7 @@ def run_case(case: SkillCase, members: int | None = None) -> dict[str, Any]:
         "member_branch_clearances_m": ([list(b) for b in ens.branch_clearances_m]
                                        if ens is not None else []),
         "branch_split_time_s": ens.split_time_s if ens is not None else None,
+        "member_sampling": ens.member_sampling if ens is not None else cfg.ensemble_member_sampling,
         "droop_stop_speed_rad_s": model.droop_stop_speed_rad_s,
         "mean_wind_clearance_m": mean_c, "mean_wind_advice": mean_adv.level.word,
         "single_clearance_m": single.min_clearance_m, "single_advice": single_adv.level.word,
@@ -433,7 +434,8 @@ def _reliability(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 # -- the shipped decision on the stored members, and the tail estimators compared --------
 def redecide(row: dict[str, Any], cfg: Any, tail: str | None = None,
              inflation: float | None = None, shift: float | None = None,
-             guard_rev: float | None = None, branches: bool = True) -> dict[str, Any]:
+             guard_rev: float | None = None, branches: bool = True, pairs: bool = True,
+             contact_guard: bool = True) -> dict[str, Any]:
     """The ensemble advice of one stored case under the decision settings of ``cfg`` (or
     the given tail estimator, spread factor and location shift; ``tail="student-t-all"``:
     the Student-t tail with member 0 counted as a draw, for the comparison): the same
@@ -441,8 +443,10 @@ def redecide(row: dict[str, Any], cfg: Any, tail: str | None = None,
     advisor runs on the same member clearances, so it equals the replayed advisor's advice
     with those settings. ``branches`` False: the stored droop-stop branches are ignored (the
     advice of the same members without the split; their own winds are the unsplit members'
-    bit for bit, ``model.ensemble.run_branched``). Rows without members (or without the
-    current clearance) and a recorded STRIKE keep their recorded advice.
+    bit for bit, ``model.ensemble.run_branched``). ``pairs`` False: antithetic members
+    (``member_sampling`` of the row) are treated as independent draws; ``contact_guard``
+    False: no contact guard (both for the comparison only). Rows without members (or without
+    the current clearance) and a recorded STRIKE keep their recorded advice.
 
     Returns
     -------
@@ -450,9 +454,12 @@ def redecide(row: dict[str, Any], cfg: Any, tail: str | None = None,
         ``advice``, ``probability_below`` and ``ensemble_quantile_m``.
     """
     from blade_strike_ros.advisory.decision import decide_advisory
+    from blade_strike_ros.advisory.ensemble import antithetic_pairs
     from blade_strike_ros.advisory.tail import ensemble_tail, marginal_extension, tail_estimate
 
     members = row.get("member_clearances_m") or []
+    n_pairs = (antithetic_pairs(len(members) - 1, row.get("member_sampling", "independent"))
+               if pairs else 0)
     waits = row.get("member_extension_waits_s") or [0.0] * len(members)  # not stored: no guard
     marginal = marginal_extension(waits, float(row.get("droop_stop_speed_rad_s") or 0.0),
                                   cfg.droop_extension_guard_rev if guard_rev is None else guard_rev)
@@ -471,7 +478,7 @@ def redecide(row: dict[str, Any], cfg: Any, tail: str | None = None,
                 if branches and len(stored) == len(members) and any(stored) else None)
         est = ensemble_tail(members, row["criterion_m"], cfg.decision_quantile,
                             tail or cfg.ensemble_tail, lam, location_shift=dlt, marginal=marginal,
-                            branches=sets)
+                            branches=sets, pairs=n_pairs, contact_guard=contact_guard)
     adv = decide_advisory(
         strike_clearance_m=math.inf, current_clearance_m=float(row["current_clearance_m"]),
         predicted_min_clearance_m=est.quantile_clearance_m, prediction_age_s=0.0,
@@ -484,8 +491,10 @@ def redecide(row: dict[str, Any], cfg: Any, tail: str | None = None,
 
 def _with_rule(rows: list[dict[str, Any]], cfg: Any, tail: str | None = None,
                inflation: float | None = None, shift: float | None = None,
-               guard_rev: float | None = None, branches: bool = True) -> list[dict[str, Any]]:
-    return [{**r, **redecide(r, cfg, tail, inflation, shift, guard_rev, branches)} for r in rows]
+               guard_rev: float | None = None, branches: bool = True, pairs: bool = True,
+               contact_guard: bool = True) -> list[dict[str, Any]]:
+    return [{**r, **redecide(r, cfg, tail, inflation, shift, guard_rev, branches, pairs,
+                             contact_guard)} for r in rows]
 
 
 def fit_recalibration(rows: list[dict[str, Any]], floor_m: float = 0.0,
@@ -505,14 +514,23 @@ def fit_recalibration(rows: list[dict[str, Any]], floor_m: float = 0.0,
     from scipy.optimize import minimize
     from scipy.stats import t as student_t
 
+    from blade_strike_ros.advisory.ensemble import antithetic_pairs
+    from blade_strike_ros.advisory.tail import predictive_moments
+
     data = []
     for r in rows:
         m = np.maximum(np.asarray(r.get("member_clearances_m") or [], dtype=float)[1:], floor_m)
         if m.size < 2 or float(m.std(ddof=1)) <= 1e-9:
             continue
-        sd = float(m.std(ddof=1))
-        data.append((max(float(r["truth_min_clearance_m"]), floor_m), float(m.mean()), sd,
-                     sd * math.sqrt(1.0 + 1.0 / m.size), m.size - 1))
+        pairs = antithetic_pairs(m.size, r.get("member_sampling", "independent"))
+        if pairs == 0:
+            sd = float(m.std(ddof=1))
+            data.append((max(float(r["truth_min_clearance_m"]), floor_m), float(m.mean()), sd,
+                         sd * math.sqrt(1.0 + 1.0 / m.size), m.size - 1))
+            continue
+        centre, sd, se_mean, dof_pairs = predictive_moments(m, pairs)
+        data.append((max(float(r["truth_min_clearance_m"]), floor_m), centre, sd,
+                     math.sqrt(sd * sd + se_mean * se_mean), dof_pairs))
     if not data:
         return 0.0, 1.0
     truth, mean, s, scale, dof = (np.array(c, dtype=float) for c in zip(*data))
@@ -668,6 +686,10 @@ HISTORY_RUNS = (
     ("independent draws, members from the Gauss-Markov posterior "
      "(`ensemble_parameter_draws: posterior`, not shipped)",
      "docs/data/skill_posterior_members.jsonl", 0.0),
+    ("session 7 shipped: independent draws, members about the point estimates with the "
+     "bias-corrected T (6 members)", "docs/data/skill_s7_independent.jsonl", 0.21),
+    ("session 7 size study: the same with 12 members (`--members 12`)",
+     "docs/data/skill_cases_n12.jsonl", 0.21),
 )
 #: The session-6 ensemble-size study (12 members, the same shared seed).
 SHARED_SEED_N12 = "docs/data/skill_s6_shared_seed_n12.jsonl"
@@ -813,9 +835,10 @@ def _history_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
            "calibrated bins | truths below the decision quantile | GO/CAUTION at 15 % TI, "
            ">= 10 kn below |", "|---|---|---|---|---|---|---|---|---|---|"]
     runs = [(label, _load_rows(path), dlt) for label, path, dlt in HISTORY_RUNS]
-    runs.append(("now (shipped): independent draws, members about the point estimates with "
-                 "the bias-corrected T", rows,
-                 cfg.ensemble_location_shift))
+    n_now = max((r["members"] for r in rows), default=0)
+    runs.append((f"now (shipped): {n_now} members, `ensemble_member_sampling: "
+                 f"{cfg.ensemble_member_sampling}` (pairs with mirrored gusts and mean offsets, "
+                 "stratified), tail with the pairing", rows, cfg.ensemble_location_shift))
     for label, data, dlt in runs:
         if not data:
             continue
@@ -971,6 +994,16 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
         for half, subset in (("even seeds (held out)", even), ("all", recorded)):
             lines.append(f"| {label} | {half} | "
                          f"{_rule_summary(_with_rule(subset, cfg, tail, lam, dlt))} |")
+    # the pairing of antithetic members ignored (as if they were independent draws)
+    if any(r.get("member_sampling") == "antithetic" for r in recorded):
+        for half, subset in (("even seeds (held out)", even), ("all", recorded)):
+            lines.append("| shipped, antithetic pairs treated as independent draws (iid "
+                         f"Student-t, not shipped) | {half} | "
+                         f"{_rule_summary(_with_rule(subset, cfg, pairs=False))} |")
+    # the contact guard (k + 1/2) / (R + 1) off: what the floor costs and buys
+    for half, subset in (("even seeds (held out)", even), ("all", recorded)):
+        lines.append("| shipped without the contact guard (Student-t alone, not shipped) | "
+                     f"{half} | {_rule_summary(_with_rule(subset, cfg, contact_guard=False))} |")
     # the shipped rule without the droop-stop branches (the members' own winds only)
     for half, subset in (("even seeds (held out)", even), ("all", recorded)):
         lines.append("| shipped without the droop-stop branches (`droop_extension_branches: 1`) | "
@@ -1114,6 +1147,64 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
     out.write_text("\n".join(lines))
     return {"scores": scores, "brier": briers, "reliability": rel, "goal_15_10kn": goal_all,
             "calibrated": calibrated, "recalibration_odd": (delta_odd, lam_odd)}
+
+
+def pair_correlation(rows: list[dict[str, Any]], floor_m: float = 0.0) -> tuple[float, int]:
+    """Correlation of the two members of an antithetic pair (minimum clearances limited at
+    ``floor_m``), pooled over the cases: ``1 - sum_c (B_c / p_c) / sum_c sigma_c^2`` with the
+    within-pair sum B and the unbiased marginal variance of :func:`.tail.predictive_moments`
+    (each case weighted by its spread; -1 = mirrored, 0 = no gain over independent draws).
+    Returns ``(rho, cases)``; ``nan`` without antithetic rows.
+    """
+    from blade_strike_ros.advisory.ensemble import antithetic_pairs
+    from blade_strike_ros.advisory.tail import predictive_moments
+
+    within = total = 0.0
+    cases = 0
+    for r in rows:
+        x = np.maximum(np.asarray(r.get("member_clearances_m") or [], dtype=float)[1:], floor_m)
+        p = antithetic_pairs(x.size, r.get("member_sampling", "independent"))
+        if p == 0 or x.size < 4:
+            continue
+        _, sd, _, _ = predictive_moments(x, p)
+        within += 0.5 * float(np.sum((x[0:2 * p:2] - x[1:2 * p:2]) ** 2)) / p
+        total += sd * sd
+        cases += 1
+    return (1.0 - within / total if total > 0.0 else math.nan), cases
+
+
+def quantile_noise(rows: list[dict[str, Any]], reference: list[dict[str, Any]], kind: str = "engage",
+                   floor_m: float = 0.0) -> tuple[float, float, int]:
+    """Sampling noise of the ensemble against a larger ensemble of the same cases: the
+    standard deviation over the cases of ``(q - q_ref) / s_ref`` (the Student-t decision
+    quantile without location shift, in the reference's member standard deviations) and of
+    the random members' mean ``(xbar - xbar_ref) / s_ref``; the reference's own noise is in
+    both. Returns ``(sd_quantile, sd_mean, cases)``.
+    """
+    from blade_strike_ros.advisory.ensemble import antithetic_pairs
+    from blade_strike_ros.advisory.tail import ensemble_tail
+
+    ref = {r["case"]: r for r in reference}
+    dq, dm = [], []
+    for r in rows:
+        o = ref.get(r["case"])
+        if o is None or r["kind"] != kind or not r.get("member_clearances_m"):
+            continue
+        a = np.maximum(np.asarray(r["member_clearances_m"][1:], dtype=float), floor_m)
+        b = np.maximum(np.asarray(o["member_clearances_m"][1:], dtype=float), floor_m)
+        if a.size < 2 or b.size < 2 or float(b.std(ddof=1)) <= 1e-9:
+            continue
+        s_ref = float(b.std(ddof=1))
+        crit, q = r["criterion_m"], 0.1
+        t_a = ensemble_tail(r["member_clearances_m"], crit, q, pairs=antithetic_pairs(
+            a.size, r.get("member_sampling", "independent")))
+        t_b = ensemble_tail(o["member_clearances_m"], crit, q, pairs=antithetic_pairs(
+            b.size, o.get("member_sampling", "independent")))
+        dq.append((t_a.quantile_clearance_m - t_b.quantile_clearance_m) / s_ref)
+        dm.append((float(a.mean()) - float(b.mean())) / s_ref)
+    if len(dq) < 2:
+        return math.nan, math.nan, len(dq)
+    return float(np.std(dq, ddof=1)), float(np.std(dm, ddof=1)), len(dq)
 
 
 def contact_icc(rows: list[dict[str, Any]], floor_m: float = 0.0) -> tuple[float, int]:
