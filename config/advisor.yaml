@@ -19,20 +19,20 @@ advisor:
     recovery_s: 0.5                    # inputs valid this long before leaving STALE [0, 10] s
     clearance_criterion_m: -1.0        # NO-GO below [m]; negative = rotor file's criterion (0.2032 m) [-1, 5]
     caution_margin_m: 0.1016           # CAUTION band above the criterion [0, 5] m
-    lookahead_period_s: 4.0            # a look-ahead (the whole ensemble) starts this often [0.1, 120] s
-    prediction_timeout_s: 10.0         # older predictions are not used [0.1, 600] s
+    lookahead_period_s: 8.0            # a look-ahead (the whole ensemble) starts this often, and must finish within it (else no GO) [0.1, 120] s
+    prediction_timeout_s: 16.0         # older predictions are not used [0.1, 600] s; >= 2 lookahead_period_s
     max_lag_s: 0.5                     # lag behind real time: STALE, the model skips ahead [0.001, 60] s
     max_step_s: 0.25                   # longest model interval per update tick [0.001, 5] s
     lookahead_in_process: true         # read-only; look-ahead in a worker process (else a thread)
     lookahead_mode: ensemble           # ensemble | mean-wind | single-sample (held last samples, no history)
-    ensemble_members: 6                # members N of the ensemble look-ahead, member 0 = mean wind [2, 256]
+    ensemble_members: 8                # members N of the ensemble look-ahead, member 0 = mean wind [2, 256]
     ensemble_parameter_draws: point    # point (mean, sigma about the estimates, T held) | posterior (mean, sigma, T per axis from the window's posterior; docs/skill.md)
     ensemble_member_sampling: antithetic  # independent | antithetic (pairs of members with mirrored gusts and mean/sigma offsets, mean offsets stratified; docs/skill.md)
     max_risk: 0.1                      # GO only if P(clearance < criterion) <= this [0, 0.5]
     decision_quantile: 0.1             # quantile of the members' minimum clearance decided on and published [0, 0.5]
     ensemble_tail: student-t           # student-t (predictive t of the member minima) | count ((k + 1/2) / (N + 1), empirical quantile)
     ensemble_spread_inflation: 1.0     # lambda on the predictive spread (student-t) [1, 5]; docs/skill.md says how it was chosen
-    ensemble_location_shift: 0.21      # delta: predictive location down by delta member sd (student-t) [0, 3]; fitted on the odd-seed skill cases (docs/skill.md)
+    ensemble_location_shift: 0.11      # delta: predictive location down by delta member sd (student-t) [0, 3]; fitted on the odd-seed skill cases (docs/skill.md)
     ensemble_location_shift_disengagement: -1.0  # delta of disengagement look-aheads; negative = ensemble_location_shift for both kinds [-1, 3]
     droop_extension_branches: 4        # disengagement: each random member splits droop_extension_branch_lead_s before Omega_DS into this many branches (its own wind + fresh gusts); 1 = no split (docs/skill.md) [1, 32]
     droop_extension_branch_lead_s: 2.0 # how long before Omega falls below Omega_DS the members split [0, 30] s

@@ -178,3 +178,18 @@ def test_run_ensemble_pairs_the_members_and_publishes_the_sampling():
                          EnsembleRequest(StatisticsSnapshot(60.0, est, None), 60.0, 7, 3, 0.2, 0.1, 0.1))
     assert indep.ensemble is not None and indep.ensemble.member_sampling == "independent"
     assert not np.allclose(indep.ensemble.member_clearances_m, ens.member_clearances_m)
+
+
+def test_shipped_timeout_outlives_a_period_and_the_next_lookahead():
+    """A look-ahead may take up to ``lookahead_period_s`` (the time budget cuts it there), and
+    the next starts a period after the last: the current prediction must not time out while
+    its successor is still within its budget (else the advisor flickers to STALE)."""
+    from blade_strike_ros.advisory.config import AdvisorConfig, load_params_file
+    from blade_strike_ros.resources import resolve_resource
+
+    cfg = AdvisorConfig()
+    assert cfg.prediction_timeout_s >= 2.0 * cfg.lookahead_period_s
+    shipped = load_params_file(resolve_resource("config/advisor.yaml"))
+    assert shipped["lookahead_period_s"] == cfg.lookahead_period_s
+    assert shipped["prediction_timeout_s"] == cfg.prediction_timeout_s
+    assert shipped["ensemble_member_sampling"] == cfg.ensemble_member_sampling == "antithetic"

@@ -20,6 +20,7 @@ import pytest
 from support.probe import InputProbe
 from support.ros import start_child
 
+from blade_strike_ros.advisory.config import AdvisorConfig
 from blade_strike_ros.ros import conversions as cv
 from blade_strike_ros.units import KNOT_M_S
 
@@ -108,7 +109,8 @@ def test_light_breeze_rotor_stopped_is_go_after_the_statistics_history():
     # never GO before min_history_s (20 s) of inputs
     assert all(m.message != "GO" for t, m in advisories if t - started < 19.5), words
     kv = cv.status_values(last)
-    assert kv["lookahead_mode"] == "ensemble" and int(kv["ensemble_members"]) == 6
+    assert kv["lookahead_mode"] == "ensemble"
+    assert int(kv["ensemble_members"]) == AdvisorConfig().ensemble_members  # the shipped N, all run
     assert float(kv["probability_below_criterion"]) <= 0.1
     assert float(kv["predicted_min_clearance_m"]) == float(kv["quantile_min_clearance_m"])
     assert float(kv["wind_mean_speed_m_s"]) == pytest.approx(8.0 * KNOT_M_S, abs=0.1)

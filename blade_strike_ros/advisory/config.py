@@ -114,10 +114,12 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
                   "strike.clearance_criterion_m", -1.0, 5.0),
     ParameterSpec("caution_margin_m", "double", 0.1016,
                   "CAUTION band above the criterion [m]", 0.0, 5.0),
-    ParameterSpec("lookahead_period_s", "double", 4.0,
-                  "how often a look-ahead prediction starts [s]", 0.1, 120.0),
-    ParameterSpec("prediction_timeout_s", "double", 10.0,
-                  "a prediction older than this is not used [s]", 0.1, 600.0),
+    ParameterSpec("lookahead_period_s", "double", 8.0,
+                  "how often a look-ahead prediction starts; also its wall-time budget (a "
+                  "look-ahead that would not finish within it gives no GO) [s]", 0.1, 120.0),
+    ParameterSpec("prediction_timeout_s", "double", 16.0,
+                  "a prediction older than this is not used [s] (>= 2 lookahead_period_s: the "
+                  "next look-ahead may take a whole period)", 0.1, 600.0),
     ParameterSpec("max_lag_s", "double", 0.5,
                   "model lag behind real time above which the advisory is not GO [s]",
                   0.001, 60.0),
@@ -130,7 +132,7 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
                   "ensemble = N members from the wind/roll statistics; mean-wind = the "
                   "mean-wind member only; single-sample = the held last samples (no history "
                   "needed)", choices=LOOKAHEAD_MODES),
-    ParameterSpec("ensemble_members", "integer", 6,
+    ParameterSpec("ensemble_members", "integer", 8,
                   "members N of the ensemble look-ahead (member 0 = the mean wind)", 2, 256),
     ParameterSpec("ensemble_parameter_draws", "string", "point",
                   "what each random member draws its wind's mean, sigma and time scale from: "
@@ -156,9 +158,9 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec("ensemble_spread_inflation", "double", 1.0,
                   "lambda multiplying the predictive spread of the members (student-t; "
                   "1 = theory; docs/skill.md: how it was chosen)", 1.0, 5.0),
-    ParameterSpec("ensemble_location_shift", "double", 0.21,
+    ParameterSpec("ensemble_location_shift", "double", 0.11,
                   "delta: the predictive location moves down by delta member standard "
-                  "deviations (student-t; 0 = theory; 0.21 fitted on half the skill cases, "
+                  "deviations (student-t; 0 = theory; 0.11 fitted on half the skill cases, "
                   "docs/skill.md)",
                   0.0, 3.0),
     ParameterSpec("ensemble_location_shift_disengagement", "double", -1.0,
@@ -278,20 +280,20 @@ class AdvisorConfig:
     recovery_s: float = 0.5
     clearance_criterion_m: float = -1.0
     caution_margin_m: float = 0.1016
-    lookahead_period_s: float = 4.0
-    prediction_timeout_s: float = 10.0
+    lookahead_period_s: float = 8.0
+    prediction_timeout_s: float = 16.0
     max_lag_s: float = 0.5
     max_step_s: float = 0.25
     lookahead_in_process: bool = True
     lookahead_mode: str = "ensemble"
-    ensemble_members: int = 6
+    ensemble_members: int = 8
     ensemble_parameter_draws: str = "point"
     ensemble_member_sampling: str = "antithetic"
     max_risk: float = 0.1
     decision_quantile: float = 0.1
     ensemble_tail: str = "student-t"
     ensemble_spread_inflation: float = 1.0
-    ensemble_location_shift: float = 0.21
+    ensemble_location_shift: float = 0.11
     ensemble_location_shift_disengagement: float = -1.0
     droop_extension_guard_rev: float = 0.0
     droop_extension_branches: int = 4

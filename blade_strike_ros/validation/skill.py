@@ -193,20 +193,23 @@ def make_cases(limits: dict[float, float],
     return cases
 
 
-def _config(members: int | None = None) -> Any:
+def _config(members: int | None = None, seed: int | None = None) -> Any:
     from blade_strike_ros.advisory.config import AdvisorConfig
 
     # shipped defaults; synchronous look-ahead and one full ensemble at the decision tick
     cfg = AdvisorConfig(lookahead_in_process=False, lookahead_period_s=120.0,
                         prediction_timeout_s=120.0, update_rate_hz=20.0,
                         publish_rate_hz=10.0, marker_rate_hz=1.0, recovery_s=0.5)
-    # a study of N: the shipped advisor with another ensemble size (branches included)
-    return cfg if members is None else cfg.with_values({"ensemble_members": members})
+    # a study of N: the shipped advisor with another ensemble size (branches included); a
+    # study of the draws: another ensemble_seed (other members, the same cases and truths)
+    if members is not None:
+        cfg = cfg.with_values({"ensemble_members": members})
+    return cfg if seed is None else cfg.with_values({"ensemble_seed": seed})
 
 
 #: The ensemble-size study (``--members 12 --cache STUDY_CACHE``), shown when complete.
-STUDY_MEMBERS = 12
-STUDY_CACHE = "docs/data/skill_cases_n12.jsonl"
+STUDY_MEMBERS = 6
+STUDY_CACHE = "docs/data/skill_cases_n6.jsonl"
 #: Bump when the study itself changes in a way that changes the results.
 SKILL_VERSION = 3
 #: Advisor settings that only decide on the members (the report re-decides every case from
@@ -219,7 +222,7 @@ DECISION_FIELDS = ("max_risk", "decision_quantile", "ensemble_tail", "ensemble_s
 RUN_DOWN_FIELDS = ("droop_extension_branches", "droop_extension_branch_lead_s")
 
 
-def fingerprint(members: int | None = None, kind: str = "disengage") -> str:
+def fingerprint(members: int | None = None, kind: str = "disengage", seed: int | None = None) -> str:
     """Settings the cached results depend on (advisor config, case constants, study version).
 
     The rotor and ship files are not in it: their hash is stored with every case
@@ -228,7 +231,7 @@ def fingerprint(members: int | None = None, kind: str = "disengage") -> str:
     droop-stop branches (:data:`RUN_DOWN_FIELDS`) count only for a disengagement with
     branches (``droop_extension_branches`` > 1).
     """
-    config = _config(members)
+    config = _config(members, seed)
     split = kind != "engage" and config.droop_extension_branches > 1
     skip = DECISION_FIELDS + (() if split else RUN_DOWN_FIELDS)
     cfg = {k: v for k, v in asdict(config).items() if k not in skip}
@@ -268,7 +271,7 @@ def files_sha(paths: tuple[str | Path, ...] | None = None) -> str:
     return h.hexdigest()[:12]
 
 
-def run_case(case: SkillCase, members: int | None = None) -> dict[str, Any]:
+def run_case(case: SkillCase, members: int | None = None, seed: int | None = None) -> dict[str, Any]:
     """Advice and truth of one case (see the module doc); ``members`` overrides the shipped
     ensemble size (a study of N; the report is then not the shipped advisor's).
     """
@@ -283,7 +286,7 @@ def run_case(case: SkillCase, members: int | None = None) -> dict[str, Any]:
     from blade_strike_ros.model.wind_history import WindHistory
 
     wall0 = time.perf_counter()
-    cfg = _config(members)
+    cfg = _config(members, seed)
     model = SimulatorModel(cfg)
     omega0 = model.nominal_rotor_speed_rad_s
     wod = WindOverDeck(case.speed_kn * KNOT_M_S, math.radians(case.direction_deg))
@@ -639,26 +642,41 @@ def _size_study_lines(shipped: list[dict[str, Any]], study: list[dict[str, Any]]
         hit = [min(r["member_clearances_m"][1:] or [math.inf]) <= 0.0 for r in sel]
         return f"{100 * float(np.mean(hit)):.0f} %" if hit else "-"
 
+    from blade_strike_ros.advisory.config import AdvisorConfig
+
+    n_shipped = max(r["members"] for r in shipped)
+    with_guard, no_guard = _with_rule(shipped, cfg), _with_rule(shipped, cfg, contact_guard=False)
+    guarded, unguarded = _score(with_guard, "advice"), _score(no_guard, "advice")
+    study_guard = _with_rule(study, cfg)
+    study_free = _with_rule(study, cfg, contact_guard=False)
+    shipped_period = AdvisorConfig().lookahead_period_s  # the node's (the skill runs with 120 s)
     out = ["## Ensemble size (a study; not the shipped advisor)", "",
            f"The same {len(study)} cases with {n_study} members (`--members {n_study}`, cache "
-           f"`{STUDY_CACHE}`; the shipped advisor otherwise, droop-stop branches included): "
-           "the same truths, only the members differ (independent draws). Fitted on its odd "
-           f"seeds, the recalibration is delta {d_fit:.2f}, lambda {l_fit:.2f}. With few "
-           "members the Student-t estimate of P is itself noisy: a case whose truth goes "
-           "below the criterion with some 30 % probability gets P under max_risk from 5 "
-           "members that all happen to stay high (a missed alarm), and one far member "
-           "forbids a GO far from the limit. At 15 % turbulence >= 10 kn below the limit a "
-           f"member reaches contact in {contact_share(study)} of the cases with {n_study} "
-           f"members and {contact_share(shipped)} with the shipped N (no truth there goes "
-           "below the criterion, too few to tell whether the members' tails are heavier than "
-           "the truth's), and one member at contact puts the contact guard's floor "
-           f"(k + 1/2) / (N + 1) at {1.5 / (n_study + 1):.3f} > max_risk: more members buy "
-           "a better Brier score, not availability. Time (measured 11:10 UTC on this machine "
-           "at load ~4 with throw-away runs of `run_ensemble`, numbers not regenerated here): "
-           "6 members 2.0 s for a run-up and 4.5 s for a run-down with its branches, 12 "
-           "members 3.6 s and 8.6 s: 12 do not fit `lookahead_period_s` (4 s) under load, "
-           "and under that load even 6 overrun it on a run-down (the time budget then cuts "
-           "the ensemble and it gives no GO).",
+           f"`{STUDY_CACHE}`; the shipped advisor otherwise: {cfg.ensemble_member_sampling} "
+           "members, droop-stop branches included): the same truths, only the members differ. "
+           f"Fitted on its odd seeds, the recalibration is delta {d_fit:.2f}, lambda "
+           f"{l_fit:.2f}. At 15 % turbulence >= 10 kn below the limit a member reaches contact "
+           f"in {contact_share(study)} of the cases with {n_study} members and "
+           f"{contact_share(shipped)} with {n_shipped}; one member at contact puts the contact "
+           f"guard's floor (k + 1/2) / (N + 1) at {1.5 / (n_study + 1):.3f} ({n_study}) and "
+           f"{1.5 / (n_shipped + 1):.3f} ({n_shipped}), above max_risk {cfg.max_risk:g} either "
+           "way (a disengagement's branches count as runs: 1 of 1 + 4 (N - 1) runs gives "
+           f"{1.5 / (2 + 4 * (n_shipped - 1)):.3f} with {n_shipped} members). The guard is kept: "
+           f"without it the shipped members give {unguarded['missed']} missed alarm(s) against "
+           f"{guarded['missed']} and GO/CAUTION in the goal band {_goal_text(no_guard)} against "
+           f"{_goal_text(with_guard)} (the {n_study} members: {_score(study_free, 'advice')['missed']} "
+           f"against {_score(study_guard, 'advice')['missed']}, {_goal_text(study_free)} against "
+           f"{_goal_text(study_guard)}), since a member at contact pulls the Student-t down anyway. "
+           "Look-ahead wall time (measured 13:29-13:31 UTC with throw-away runs of "
+           "`run_ensemble` in one process, 2 threads, at load average 3.5-4.3 on this 2-core "
+           "machine; numbers not regenerated here): 6 members 1.9-3.1 s for a run-up and "
+           "4.0-4.2 s for a run-down with its branches, 8 members 2.6-3.1 s and 5.2 s (at load "
+           "2.2-3.6: 6 members 0.9-1.6 s and 2.5-3.5 s, 8 members 2.1-2.7 s and 5.8-6.2 s). "
+           "Members run two at a time (one per core), so 7 members cost what 8 do. The skill "
+           "cases run synchronously (every member, no time budget); in the node a look-ahead "
+           "that would not finish within `lookahead_period_s` is cut short and gives no GO, so "
+           f"the shipped period ({shipped_period:g} s) is chosen to hold the shipped "
+           "run-down under that load.",
            "",
            "| members | rule | missed alarms | false alarms | availability | Brier | "
            "calibrated bins | truths below the decision quantile | GO/CAUTION at 15 % TI, "
@@ -690,7 +708,14 @@ HISTORY_RUNS = (
      "bias-corrected T (6 members)", "docs/data/skill_s7_independent.jsonl", 0.21),
     ("session 7 size study: the same with 12 members (`--members 12`)",
      "docs/data/skill_cases_n12.jsonl", 0.21),
+    ("session 8: 6 antithetic members (the size study, its own odd-seed delta)",
+     "docs/data/skill_cases_n6.jsonl", 0.18),
+    ("session 8: the shipped 8 antithetic members, another draw (`--ensemble-seed 1`: other "
+     "members, same cases and truths)", "docs/data/skill_antithetic_seed1.jsonl", 0.11),
 )
+#: The session-7 runs (6 independent members; 12 independent members) of the same cases.
+S7_INDEPENDENT = "docs/data/skill_s7_independent.jsonl"
+S7_N12 = "docs/data/skill_cases_n12.jsonl"
 #: The session-6 ensemble-size study (12 members, the same shared seed).
 SHARED_SEED_N12 = "docs/data/skill_s6_shared_seed_n12.jsonl"
 
@@ -1056,7 +1081,9 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
     if per_kind_note:
         lines += ["", per_kind_note]
     lines += ["", "Corrections of the members kept from session 5 (measured then with throw-away "
-              "scripts on the ccw rotor of issue 11, numbers not regenerated here): (1) members "
+              "scripts on the ccw rotor of issue 11, numbers not regenerated here and **stale**: "
+              "measured before the session-7 seed fix, when every case drew the same member "
+              "noise, `situation_seed`): (1) members "
               "drawn with the *true* statistics reproduce the truth (40 engagements at 31.5 kn "
               "from 60 deg, 25 % turbulence: mean minimum clearance 0.349 m against 0.347 m for "
               "the truth generator; the truth's 3-deg direction wander changed nothing), so the "
@@ -1067,6 +1094,7 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
               "draw it puts too many truths below the decision quantile (last column above). "
               "The rest of the optimism that the location shift delta absorbed was the member "
               "draw shared by all cases (next section).", ""]
+    lines += _sampling_lines(recorded, sorted(study_rows or [], key=lambda r: r["case"]))
     lines += _history_lines(recorded, cfg)
     lines += [
               "## Availability per speed band (GO or CAUTION, all truths)", "",
@@ -1149,6 +1177,111 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
             "calibrated": calibrated, "recalibration_odd": (delta_odd, lam_odd)}
 
 
+def pair_efficiency(rows: list[dict[str, Any]], floor_m: float = 0.0) -> tuple[float, float, int]:
+    """Median over the antithetic rows of the effective sample size of the random members'
+    mean, ``sigma^2 / var(xbar)`` (n for independent members; :func:`.tail.predictive_moments`,
+    cases whose estimated var(xbar) is 0 count as infinite), and the median Satterthwaite
+    degrees of freedom of their spread (n - 1 for independent members). Returns
+    ``(n_eff, dof, cases)``.
+    """
+    from blade_strike_ros.advisory.ensemble import antithetic_pairs
+    from blade_strike_ros.advisory.tail import predictive_moments
+
+    n_eff, dofs = [], []
+    for r in rows:
+        x = np.maximum(np.asarray(r.get("member_clearances_m") or [], dtype=float)[1:], floor_m)
+        p = antithetic_pairs(x.size, r.get("member_sampling", "independent"))
+        if p == 0 or x.size < 4 or float(x.std()) <= 1e-9:
+            continue
+        _, sd, se, dof = predictive_moments(x, p)
+        n_eff.append(sd * sd / (se * se) if se > 0.0 else math.inf)
+        dofs.append(dof)
+    if not n_eff:
+        return math.nan, math.nan, 0
+    return float(np.median(n_eff)), float(np.median(dofs)), len(n_eff)
+
+
+def _sampling_lines(rows: list[dict[str, Any]], study: list[dict[str, Any]] | None = None) -> list[str]:
+    """The variance reduction of the member draws (antithetic pairs, stratified offsets);
+    ``study``: the same cases with another ensemble size (the size study).
+    """
+    if not any(r.get("member_sampling") == "antithetic" for r in rows):
+        return []
+    ref = _load_rows(S7_N12)  # the session-7 12-member ensembles, same cases
+    indep = _load_rows(S7_INDEPENDENT)  # the session-7 6 independent members, same cases
+    n_random = max(r["members"] for r in rows) - 1
+    table = ["| kind | turbulence intensity | cases | pair correlation of the minimum clearance "
+             "| effective sample size of the members' mean (median; independent: "
+             f"{n_random}) | degrees of freedom of the spread (median; independent: "
+             f"{n_random - 1}) |", "|---|---|---|---|---|---|"]
+    for kind, label in (("engage", "engagements"), ("disengage", "disengagements")):
+        for ti in INTENSITIES:
+            sel = [r for r in rows if r["kind"] == kind and r["intensity"] == ti]
+            rho, n = pair_correlation(sel)
+            n_eff, dof, _ = pair_efficiency(sel)
+            table.append(f"| {label} | {ti:g} | {n} | {rho:+.2f} | {n_eff:.1f} | {dof:.1f} |")
+    runs = [(f"{n_random + 1} {rows[0].get('member_sampling', 'independent')} (shipped)", rows)]
+    if study:
+        runs.append((f"{max(r['members'] for r in study)} "
+                     f"{study[0].get('member_sampling', 'independent')} (size study)", study))
+    if indep:
+        runs.append((f"{max(r['members'] for r in indep)} independent (session 7, "
+                     f"`{S7_INDEPENDENT}`)", indep))
+    noise = ["| members | cases | members' mean (robust sd) | decision quantile (robust sd) |",
+             "|---|---|---|---|"]
+    q_by = {}
+    for label, data in runs:
+        q, m, n = quantile_noise(data, ref) if ref else (math.nan, math.nan, 0)
+        q_by[label] = q
+        noise.append(f"| {label} | {n} | {m:.2f} | {q:.2f} |")
+    same_n = [q for lab, q in q_by.items() if lab.startswith(str(max(r["members"] for r in indep))
+                                                             + " ")] if indep else []
+    rho_all, _ = pair_correlation(rows)
+    return ["## Antithetic, stratified members (variance reduction of the draws)", "",
+            "Shipped: `ensemble_member_sampling: antithetic` (`advisory/ensemble.py`). The random "
+            "members come in pairs (1, 2 / 3, 4 / ...; an odd last member is independent): the "
+            "second of a pair takes minus the first's standard normals of its Gauss-Markov "
+            "history (stationary start and every innovation) and of its mean offset, and the "
+            "same sigma, so the pair's winds mirror each other about the estimated mean "
+            "(antithetic variates: Hammersley and Morton 1956); the low-order drivers, the "
+            "members' mean and sigma offsets per axis, are also stratified over the pairs "
+            "(a symmetric Latin hypercube: McKay et al. 1979, Ye et al. 2000), so the offsets "
+            "no longer fall on one side by chance. Why: a stronger gust along the wind lowers "
+            "the minimum clearance, a weaker one raises it, so the two members of a pair tend "
+            "to err in opposite directions and their mean is nearly exact, at no extra compute. "
+            "Every member keeps exactly the marginal law of an independent draw (tests: "
+            "`test_antithetic_members_keep_the_gauss_markov_statistics`, mean, variance and "
+            "lag autocorrelation of the Gauss-Markov histories; "
+            "`test_symmetric_latin_hypercube_is_standard_normal_and_covers_every_stratum`); "
+            "the situation seed is unchanged, so a replayed log draws the same members.", "",
+            "The members are then not independent, and the Student-t tail must not treat them "
+            "so (the iid sample variance of mirrored pairs overstates sigma^2, and var(xbar) "
+            "is no longer sigma^2 / n): `advisory.tail.predictive_moments` estimates the "
+            "marginal variance and the pair covariance by the method of moments (total and "
+            "within-pair sums of squares), takes var(xbar) from them and gives the t the "
+            "Satterthwaite degrees of freedom of the variance estimate (a mirrored pair adds "
+            "one degree of freedom, not two); tests: "
+            "`test_predictive_moments_reduce_to_iid_and_are_unbiased_for_pairs`, "
+            "`test_paired_student_t_predictive_covers_a_new_draw` (the 10 % predictive quantile "
+            "holds a new draw 10 % of the time for pair correlations from -0.8 to 0).", "",
+            *table, "",
+            f"Measured: the two members of a pair are anticorrelated (pooled {rho_all:+.2f}), "
+            "so the members' mean is better determined than from independent draws. But the "
+            "decision rests on the 10 % predictive quantile, about xbar - 1.7 s, whose sampling "
+            "noise is mostly that of the spread s, and mirrored pairs carry fewer degrees of "
+            "freedom of s. The sampling noise, against the 12-member ensembles of the same "
+            f"engagements (session 7, `{S7_N12}`: the difference of each case's value from "
+            "theirs, in their member standard deviations, robust standard deviation over the "
+            "engagements, `quantile_noise`; the 12-member ensembles' own noise is in every row):",
+            "", *noise, "",
+            ("At the same ensemble size the pairs make the members' mean less noisy but not the "
+             "decision quantile, whose noise is that of the spread; more members make both "
+             "less noisy." if len(same_n) == 2 and same_n[0] >= 0.95 * same_n[1] else
+             "At the same ensemble size the pairs make the decision quantile less noisy too.")
+            + " Treating the pairs as independent draws instead (rule table above) changes the "
+            "decisions of a few cases only.", ""]
+
+
 def pair_correlation(rows: list[dict[str, Any]], floor_m: float = 0.0) -> tuple[float, int]:
     """Correlation of the two members of an antithetic pair (minimum clearances limited at
     ``floor_m``), pooled over the cases: ``1 - sum_c (B_c / p_c) / sum_c sigma_c^2`` with the
@@ -1176,10 +1309,11 @@ def pair_correlation(rows: list[dict[str, Any]], floor_m: float = 0.0) -> tuple[
 def quantile_noise(rows: list[dict[str, Any]], reference: list[dict[str, Any]], kind: str = "engage",
                    floor_m: float = 0.0) -> tuple[float, float, int]:
     """Sampling noise of the ensemble against a larger ensemble of the same cases: the
-    standard deviation over the cases of ``(q - q_ref) / s_ref`` (the Student-t decision
-    quantile without location shift, in the reference's member standard deviations) and of
-    the random members' mean ``(xbar - xbar_ref) / s_ref``; the reference's own noise is in
-    both. Returns ``(sd_quantile, sd_mean, cases)``.
+    robust standard deviation (1.4826 x the median absolute deviation: a few cases with a
+    member at contact would dominate the plain one) over the cases of ``(q - q_ref) / s_ref``
+    (the Student-t decision quantile without location shift, in the reference's member
+    standard deviations) and of the random members' mean ``(xbar - xbar_ref) / s_ref``; the
+    reference's own noise is in both. Returns ``(sd_quantile, sd_mean, cases)``.
     """
     from blade_strike_ros.advisory.ensemble import antithetic_pairs
     from blade_strike_ros.advisory.tail import ensemble_tail
@@ -1204,7 +1338,12 @@ def quantile_noise(rows: list[dict[str, Any]], reference: list[dict[str, Any]], 
         dm.append((float(a.mean()) - float(b.mean())) / s_ref)
     if len(dq) < 2:
         return math.nan, math.nan, len(dq)
-    return float(np.std(dq, ddof=1)), float(np.std(dm, ddof=1)), len(dq)
+
+    def robust_sd(v: list[float]) -> float:  # 1.4826 x the median absolute deviation
+        a = np.asarray(v)
+        return float(1.4826 * np.median(np.abs(a - np.median(a))))
+
+    return robust_sd(dq), robust_sd(dm), len(dq)
 
 
 def contact_icc(rows: list[dict[str, Any]], floor_m: float = 0.0) -> tuple[float, int]:
@@ -1277,15 +1416,16 @@ def _branch_lines(dis: list[dict[str, Any]], cfg: Any) -> list[str]:
             f"{only_branch} of them only a branch (no member's own run); of the {len(fails)} "
             f"truths whose stops failed to extend, {caught} had a run at contact. The lead "
             "matters (measured with throw-away runs on the case the unsplit members missed, "
-            "`disengage-d60-o+0-ti0.05-r0-s1133` of the ccw rotor of issue 11, numbers not regenerated here): split 1 s "
+            "`disengage-d60-o+0-ti0.05-r0-s1133` of the ccw rotor of issue 11, numbers not regenerated here, "
+            "stale: before the session-7 seed fix): split 1 s "
             "before Omega_DS, 0 of its 20 runs reached contact with 4 runs a member and 4 of 40 "
             "with 8; split 2 s before, 3 of 20 and 7 of 40 (the gust that decides is older than "
             "a second); 4 runs a member keep the look-ahead inside `lookahead_period_s` (README).",
             ""]
 
 
-def _fingerprints(members: int | None = None) -> dict[str, str]:
-    return {kind: fingerprint(members, kind) for kind in KINDS}
+def _fingerprints(members: int | None = None, seed: int | None = None) -> dict[str, str]:
+    return {kind: fingerprint(members, kind, seed) for kind in KINDS}
 
 
 def _load_cache(path: Path, fp: dict[str, str]) -> dict[str, dict[str, Any]]:
@@ -1302,7 +1442,8 @@ def _load_cache(path: Path, fp: dict[str, str]) -> dict[str, dict[str, Any]]:
 
 
 def run(out: Path, cache: Path, workers: int, limit: int | None = None,
-        fresh: bool = False, members: int | None = None) -> dict[str, Any]:
+        fresh: bool = False, members: int | None = None,
+        seed: int | None = None) -> dict[str, Any]:
     """Compute the missing cases (cached; all with ``fresh``), then write the report
     (``members``: another ensemble size than the shipped one, for a study).
     """
@@ -1311,7 +1452,7 @@ def run(out: Path, cache: Path, workers: int, limit: int | None = None,
     cases = make_cases(limits, rundown)
     if limit is not None:
         cases = cases[:limit]
-    fp = _fingerprints(members)
+    fp = _fingerprints(members, seed)
     done = {} if fresh else _load_cache(cache, fp)
     if fresh and cache.exists():
         cache.unlink()
@@ -1321,7 +1462,7 @@ def run(out: Path, cache: Path, workers: int, limit: int | None = None,
     wall0 = time.perf_counter()
     cache.parent.mkdir(parents=True, exist_ok=True)
     with cache.open("a") as f:
-        for rec in _map(functools.partial(run_case, members=members), todo, workers):
+        for rec in _map(functools.partial(run_case, members=members, seed=seed), todo, workers):
             rec["fingerprint"] = fp[rec["kind"]]
             f.write(json.dumps(rec) + "\n")
             f.flush()
@@ -1330,7 +1471,7 @@ def run(out: Path, cache: Path, workers: int, limit: int | None = None,
                   f"({rec['wall_s']} s)", file=sys.stderr)
     rows = [done[c.name] for c in cases]
     study: list[dict[str, Any]] = []
-    if members is None and Path(STUDY_CACHE).exists():
+    if members is None and seed is None and Path(STUDY_CACHE).exists():
         cached = _load_cache(Path(STUDY_CACHE), _fingerprints(STUDY_MEMBERS))
         if all(c.name in cached for c in cases):
             study = [cached[c.name] for c in cases]
@@ -1360,10 +1501,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--members", type=int, default=None,
                    help="ensemble size instead of the shipped one (a study; use its own --cache "
                         "and --out)")
+    p.add_argument("--ensemble-seed", type=int, default=None,
+                   help="ensemble_seed instead of the shipped one (other member draws of the "
+                        "same cases: a study of the sampling noise; own --cache and --out)")
     args = p.parse_args(argv)
     if args.workers < 1:
         p.error("--workers: expected >= 1")
-    summary = run(args.out, args.cache, args.workers, args.limit, args.fresh, args.members)
+    summary = run(args.out, args.cache, args.workers, args.limit, args.fresh, args.members,
+                  args.ensemble_seed)
     s = summary["scores"]["ensemble"]
     print(json.dumps({"missed": s["missed"], "false": s["false"],
                       "availability": s["availability"], "brier": summary["brier"],
