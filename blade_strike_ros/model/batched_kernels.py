@@ -169,7 +169,7 @@ def _generalised_loads4(swb, spb, fz_s, mom_s, n_st, g):
         s += 1
 
 
-@njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=kn.QS_FASTMATH, error_model="numpy", _nrt=False)
 def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, rolls, rates, hub_hs, winds, p, geo,
                      roll_sc, gen_all, lb, lb_out, started_m, dts_stage, zero_step, store):
     """Air loads ``gen_all[m]`` (B, k) of the members ``act[:n_act]`` (quasi-steady or
@@ -331,7 +331,7 @@ def _air_loads_batch(act, n_act, e_all, ed_all, pm, pb, starts, omegas, psis, ro
             r0 = r1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _acceleration_batch(act, n_act, e_all, ed_all, basis, oms, contact, damper, p, struct, gen_all, kt, damp_sq,
                         rhs, out):
     """:func:`~blade_strike_ros.model.kernels._acceleration` of the members ``act[:n_act]`` into ``out[m]``.
@@ -412,7 +412,7 @@ def _acceleration_batch(act, n_act, e_all, ed_all, basis, oms, contact, damper, 
                     out[m, b, i] = acc
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _pair_order(act, n_act, basis, pm, pb, starts):
     """The (member, blade) pairs of the members ``act[:n_act]`` grouped by their basis: group
     ``g`` is ``pm[starts[g]:starts[g + 1]]``, ``pb[...]`` (blade-major, members in order).
@@ -443,7 +443,7 @@ def _pair_order(act, n_act, basis, pm, pb, starts):
             starts[g] += 1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, eta_dot, basis, contact, damper,
                winds3, p, geo, struct, bufs, stage_rows, kt, damp_sq, rhs, pairs, new_eta, new_dot, lb, lb_out,
                started_m, dts_stage):
@@ -513,7 +513,7 @@ def _rk4_batch(act, n_act, dts, om0s, om1s, psi0s, rolls3, rates3, hub_hs, eta, 
                                                             + 2 * bufs[6, m, b, k] + bufs[7, m, b, k])
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _next_step(durations, omega_ends, azimuth_reset, dt_nominal, scal):
     """The next step of one member as :func:`~blade_strike_ros.model.kernels.simulate` takes it.
 
@@ -560,15 +560,11 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
     active members, then per member the commit and
     :func:`~blade_strike_ros.model.kernels._finish_step`, or (a contact or lift-off inside the
     step) the single-run :func:`~blade_strike_ros.model.kernels._step_with_events` with this
-    trial as its first RK4 step.
+    trial as its first RK4 step. Allocates the group's scratch once; the steps run in
+    :func:`_lockstep` (no reference counting).
     """
     n_g, n_blades, n_modes = eta.shape
     n_st = geo[1].size
-    dt_nominal = p.run.dt
-    droop, flap, tol = p.stops.droop_angle, p.stops.flap_angle, p.stops.lift_off_tol
-    hinge_all, hinge_off = struct[5], struct[6]
-    tip_all, tip_off = tip
-    swap = p.stops.swap != 0.0
     # per-member step data
     active = np.ones(n_g, dtype=np.bool_)
     act = np.empty(n_g, dtype=np.int64)
@@ -595,6 +591,28 @@ def advance_group(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, e
     lb_outs = np.empty_like(lb)  # each member's L-B state after its trial step
     started_m, dts_stage = np.zeros(n_g), np.zeros(n_g)
     one_winds3 = np.empty((3, 5))
+    _lockstep(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext,
+              lb, wind_t, wind_x, wind_v, wind_n, p, geo, struct, tip, active, act, dts, om0s, om1s, psi0s, hub_hs,
+              rolls3, rates3, winds3, damper, gap0, new_eta, new_dot, bufs, stage_rows, kt, damp_sq, rhs, pairs, hinge,
+              gap1, tmp, pending, work, scratch, ws, lb_outs, started_m, dts_stage, one_winds3)
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def _lockstep(durations, omega_ends, azimuth_reset, roll_specs, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext,
+              lb, wind_t, wind_x, wind_v, wind_n, p, geo, struct, tip, active, act, dts, om0s, om1s, psi0s, hub_hs,
+              rolls3, rates3, winds3, damper, gap0, new_eta, new_dot, bufs, stage_rows, kt, damp_sq, rhs, pairs, hinge,
+              gap1, tmp, pending, work, scratch, ws, lb_outs, started_m, dts_stage, one_winds3):
+    """The step loop of :func:`advance_group` on the scratch it allocated (without numba's
+    reference counting: it allocates nothing and its views live only inside the call; with
+    it, every member row view and every tuple item taken was an atomic incref and decref of a
+    meminfo that the groups on other threads share).
+    """
+    n_g, n_blades, n_modes = eta.shape
+    dt_nominal = p.run.dt
+    droop, flap, tol = p.stops.droop_angle, p.stops.flap_angle, p.stops.lift_off_tol
+    hinge_all, hinge_off = struct[5], struct[6]
+    tip_all, tip_off = tip
+    swap = p.stops.swap != 0.0
     lb_on = p.aero.model == 2.0 and p.aero.on != 0.0
     while True:
         n_act = 0

@@ -33,11 +33,15 @@ Kernels
     with an event, :func:`_step_with_events`), or one ``simulate`` call each (the reference).
 
 All kernels release the GIL (``nogil``): a look-ahead in a thread runs beside the node.
-The per-stage kernels :func:`_rk4_step` and :func:`_air_loads_lb` are compiled without
-numba's reference counting (``_nrt=False``; they allocate nothing, their views live only
-inside the call and their arrays belong to the caller): with it, each call increfed and
-decrefed every array argument and per-blade view, atomic operations that took about 14 % of
-a Leishman-Beddoes run-up (perf profile, session 7). Same arithmetic, results bit for bit.
+Every kernel called once a step or more often (:func:`_step_with_events` and what it calls:
+:func:`_rk4_step`, the air loads, :func:`_acceleration`, the event, contact, roll and wind
+helpers, :func:`_commit`, :func:`_finish_step`) is compiled without numba's reference
+counting (``_nrt=False``; they allocate nothing, their views live only inside the call and
+their arrays belong to the caller): with it, each call increfed and decrefed every array
+argument, tuple item and per-blade view, atomic operations that took about 14 % of a
+Leishman-Beddoes run-up (perf profile, session 7) and 10 % of a lock-step ensemble (session
+8), on meminfos that the threads of an ensemble share. Only :func:`simulate` (and
+``batched_kernels.advance_group``) allocate, once a call. Same arithmetic, results bit for bit.
 
 Numerics: the same expressions in the same order as the numpy code where rounding is
 affected, except sums over modes and stations (loop order instead of einsum), cos/sin of the
@@ -122,7 +126,7 @@ def _smoothstep(x, low, inv_width):
     return t * t * (3.0 - 2.0 * t)
 
 
-@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
 def _modal_sums(e, ed, b, bb, se_t, sed_t, off, acc_e, acc_d):
     """Station values of the modal coordinates of blade ``b`` (basis ``bb``), eq. 15.
 
@@ -157,7 +161,7 @@ def _modal_sums(e, ed, b, bb, se_t, sed_t, off, acc_e, acc_d):
         k += 1
 
 
-@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
 def _generalised_loads(b, swb, spb, fz_s, mom_s, gen):
     """Generalised loads of blade ``b``: ``gen[b] += W^T f_z + Phi^T m`` over the stations.
 
@@ -388,7 +392,7 @@ def _qs_sections(nonlinear, n, kin, work, out, dr, table, c):
         mom_s[i] = moment * dr[i]
 
 
-@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=QS_FASTMATH, error_model="numpy", _nrt=False)
 def _air_loads_qs(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, st_r, st_x, st_dr, st_twist,
                   sw_all, sp_all, se_t, sed_t, off, table, gen, vs):
     """Quasi-steady (linear and nonlinear) air loads ``gen`` (B, k), vectorised across stations.
@@ -806,7 +810,7 @@ def _air_loads_lb(e, ed, basis, omega, psi, roll, rate, hub_h, wind, p, phase, s
         b0 = b1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _acceleration(e, ed, basis, omega, contact, damper_on, p, m_inv, k0t_all, k2t_all, f0_all, f2_all,
                   hinge_all, hinge_off, m_identity, gen, rhs, out):
     """Modal acceleration (simulator._operators + _acceleration) into ``out`` (B, k).
@@ -878,7 +882,7 @@ def work_array(n_blades: int, n_modes: int) -> np.ndarray:
     return np.zeros((12, max(n_blades, 3), n_modes))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _hinge_angle(eta, basis, hinge_all, hinge_off, out):
     for b in range(eta.shape[0]):
         acc = 0.0
@@ -887,7 +891,7 @@ def _hinge_angle(eta, basis, hinge_all, hinge_off, out):
         out[b] = acc + hinge_off[basis[b]]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, out):
     """StopMechanism.event_gap."""
     for b in range(hinge.size):
@@ -901,7 +905,7 @@ def _event_gap(hinge, contact, droop_ext, flap_ext, droop, flap, tol, out):
             out[b] = hinge[b] - flap + tol
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _next_contact(hinge, contact, droop_ext, flap_ext, droop, flap, tol, out):
     """StopMechanism.next_contact; returns whether any blade's contact changes."""
     changed = False
@@ -993,7 +997,7 @@ DONE, RECORDS_FULL = 0, 1
 ROLL_CONSTANT, ROLL_SINUSOID = 0.0, 1.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _wind_at(wind_t, wind_x, wind_v, t, out):
     """Wind vector at ``t`` into ``out`` (5,): :meth:`WindHistory.at` then ``wind_vector``.
 
@@ -1027,7 +1031,7 @@ def _wind_at(wind_t, wind_x, wind_v, t, out):
     out[4] = z
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _winds_in_step(wind_t, wind_x, wind_v, t0, h, winds3):
     """Wind vectors at 0, 1/2 and 1 of a step of length ``h`` from ``t0``."""
     _wind_at(wind_t, wind_x, wind_v, t0 + 0.0 * h, winds3[0])
@@ -1035,7 +1039,7 @@ def _winds_in_step(wind_t, wind_x, wind_v, t0, h, winds3):
     _wind_at(wind_t, wind_x, wind_v, t0 + 1.0 * h, winds3[2])
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _roll_at(roll_spec, t, out_i, rolls3, rates3):
     """Roll angle and rate at ``t`` into slot ``out_i`` (ShipRoll.angle_and_rate, or constant)."""
     if roll_spec[0] == ROLL_SINUSOID:
@@ -1048,7 +1052,7 @@ def _roll_at(roll_spec, t, out_i, rolls3, rates3):
         rates3[out_i] = roll_spec[5]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _apply_contact(new_contact, scal, eta, eta_dot, basis, contact, p, struct, swap, tmp):
     """BladeStrikeSimulator._apply_contact: impacts, and the M-orthogonal swap (eq. 16)."""
     hinge_all = struct[5]
@@ -1093,7 +1097,7 @@ def _apply_contact(new_contact, scal, eta, eta_dot, basis, contact, p, struct, s
         scal[S_SWITCHES] += 1.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _switch_bases(new_contact, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, p, struct, swap,
                   hinge, tmp):
     """BladeStrikeSimulator._switch_bases: apply, then apply what the projection implies (<= 3x)."""
@@ -1104,20 +1108,25 @@ def _switch_bases(new_contact, scal, eta, eta_dot, basis, contact, droop_ext, fl
             return
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _commit(scal, dt, omega1, eta, eta_dot, new_eta, new_dot, lb, lb_out, lb_on):
     """BladeStrikeSimulator._commit."""
     scal[S_AZIMUTH] += 0.5 * dt * (scal[S_OMEGA] + omega1)
     scal[S_OMEGA] = omega1
     scal[S_TIME] += dt
-    eta[:, :] = new_eta
-    eta_dot[:, :] = new_dot
+    for b in range(eta.shape[0]):
+        for k in range(eta.shape[1]):
+            eta[b, k] = new_eta[b, k]
+            eta_dot[b, k] = new_dot[b, k]
     if lb_on:
-        lb[:, :, :] = lb_out
+        for f in range(lb.shape[0]):
+            for b in range(lb.shape[1]):
+                for s in range(lb.shape[2]):
+                    lb[f, b, s] = lb_out[f, b, s]
         scal[S_STARTED] = 1.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _finish_step(scal, eta, basis, contact, droop_ext, flap_ext, stops, strike_deflection, hinge_all, hinge_off,
                  tip_all, tip_off, hinge):
     """The end of :func:`_step_with_events`: stop extension rules, then tip / clearance tracking.
@@ -1163,7 +1172,7 @@ def _finish_step(scal, eta, basis, contact, droop_ext, flap_ext, stops, strike_d
         scal[S_T_MIN_CLEAR] = scal[S_TIME]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _step_with_events(dt, om0, om1, roll_spec, scal, eta, eta_dot, basis, contact, droop_ext, flap_ext, wind_t,
                       wind_x, wind_v, winds3, p, geo, struct, tip, lb, lb_out, work, scratch, ws, pending_i,
                       trial=False):
@@ -1246,7 +1255,7 @@ def _step_with_events(dt, om0, om1, roll_spec, scal, eta, eta_dot, basis, contac
                  tip[0], tip[1], hinge)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _record(scal, eta, basis, contact, droop_ext, flap_ext, struct, tip, rec_f, rec_i):
     """One history sample (simulator.run's ``sample``): t, Omega, psi, tip down, hinge; stop states."""
     n = int(scal[S_RECORDS])
