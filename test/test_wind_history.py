@@ -14,6 +14,7 @@ from blade_strike_ros.model.environment import (
     ShipRoll,
     WindOverDeck,
     ship_vector_from_wod,
+    wod_from_ship_vector,
 )
 from blade_strike_ros.model.profiles import constant_profile, remaining_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
@@ -23,7 +24,7 @@ from blade_strike_ros.model.simulator import (
     SimulationSettings,
     predict,
 )
-from blade_strike_ros.model.wind_history import WindHistory
+from blade_strike_ros.model.wind_history import WindHistory, wind_vector
 
 WIND = WindOverDeck(40.0 * KNOT_M_S, math.radians(60.0), 0.5)
 ROLL = ShipRoll(math.radians(5.0), 6.0, 0.3, 8.0)
@@ -53,6 +54,24 @@ def test_interpolation_is_linear_in_the_ship_frame_and_held_at_the_ends():
     assert hist.at(-3.0).speed_m_s == pytest.approx(10.0) and hist.at(-3.0).direction_rad == 0.0
     assert hist.at(9.0).direction_rad == pytest.approx(math.pi / 2)
     assert hist.at(2.0) is hist.at(50.0)  # held: the sample itself
+
+
+def test_tables_are_the_wind_vectors_of_the_samples_bit_for_bit():
+    # tables() makes the kernel wind vectors straight from the ship vectors (no WindOverDeck
+    # objects): the same floats as wind_vector(wod_from_ship_vector(sample)), signed zeros,
+    # calm samples and every quadrant included; from_wods keeps its own samples exactly
+    rng = np.random.default_rng(5)
+    v = rng.normal(size=(400, 3)) * np.repeat([0.01, 1.0, 30.0, 1e3], 100)[:, None]
+    v[::7, :2] = 0.0
+    v[::11, 1] = -0.0
+    v[::13, 0] = -0.0
+    hist = WindHistory(np.arange(400) * 0.05, v)
+    _, _, fast = hist.tables()
+    ref = np.array([wind_vector(wod_from_ship_vector(row)) for row in v])
+    assert fast.shape == (400, 5) and np.array_equal(fast.view(np.int64), ref.view(np.int64))
+    wod = WindOverDeck(12.0, 1.0, 0.5)
+    _, _, kept = WindHistory.from_wods([0.0, 1.0], [wod, wod]).tables()
+    assert np.array_equal(kept, np.array([wind_vector(wod)] * 2))
 
 
 @pytest.mark.parametrize("bad,field", [

@@ -74,7 +74,7 @@ class WindHistory:
 
     time_s: np.ndarray
     air_velocity_m_s: np.ndarray
-    _wods: tuple[WindOverDeck, ...] = field(init=False, repr=False, compare=False)
+    _wods: tuple[WindOverDeck, ...] | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         t = np.array(self.time_s, dtype=float, ndmin=1)
@@ -92,7 +92,14 @@ class WindHistory:
         v.setflags(write=False)
         object.__setattr__(self, "time_s", t)
         object.__setattr__(self, "air_velocity_m_s", v)
-        object.__setattr__(self, "_wods", tuple(wod_from_ship_vector(row) for row in v))
+        object.__setattr__(self, "_wods", None)  # the samples' WindOverDeck, made when first needed
+
+    def _samples(self) -> tuple[WindOverDeck, ...]:
+        """The samples as :class:`WindOverDeck` (:func:`wod_from_ship_vector` of each vector,
+        or those given to :meth:`from_wods`), made once."""
+        if self._wods is None:
+            object.__setattr__(self, "_wods", tuple(wod_from_ship_vector(row) for row in self.air_velocity_m_s))
+        return self._wods  # type: ignore[return-value]
 
     # ------------------------------------------------------------ builders
     @staticmethod
@@ -132,7 +139,7 @@ class WindHistory:
         i, f = self._bracket(float(t_s))
         v = self.air_velocity_m_s
         if f == 0.0 or bool(np.all(v[i] == v[i + 1])):
-            return self._wods[i]
+            return self._samples()[i]
         return wod_from_ship_vector(v[i] + f * (v[i + 1] - v[i]))
 
     def ship_vector(self, t_s: float) -> np.ndarray:
@@ -144,8 +151,22 @@ class WindHistory:
         return v[i] + f * (v[i + 1] - v[i])
 
     def tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(time (n,), ship vectors (n, 3), kernel wind vectors (n, 5)) for the compiled path."""
-        vecs = np.array([wind_vector(w) for w in self._wods])
+        """(time (n,), ship vectors (n, 3), kernel wind vectors (n, 5)) for the compiled path.
+
+        The wind vectors are :func:`wind_vector` of the samples' :class:`WindOverDeck`; made
+        from the ship vectors directly (the expressions of :func:`wod_from_ship_vector`, same
+        floats, no objects: an ensemble's 32 histories of 1500 samples took 0.6 s as objects).
+        """
+        if self._wods is not None:
+            vecs = np.array([wind_vector(w) for w in self._wods])
+        else:
+            two_pi = 2.0 * math.pi
+            rows = []
+            for x, y, z in self.air_velocity_m_s.tolist():  # finite (checked)
+                speed = math.hypot(x, y)
+                direction = math.atan2(y, -x) % two_pi if speed > 0.0 else 0.0
+                rows.append((speed, math.cos(direction), math.sin(direction), direction, z))
+            vecs = np.array(rows, dtype=np.float64).reshape(-1, WIND_VECTOR_SIZE)
         # writable copies: numba types read-only arrays apart (a second compiled specialisation)
         return np.array(self.time_s, dtype=np.float64), np.array(self.air_velocity_m_s, dtype=np.float64), vecs
 
@@ -164,6 +185,6 @@ class WindHistory:
     def mean(self) -> WindOverDeck:
         """Time-weighted mean wind (trapezoid over the samples; the sample itself when n = 1)."""
         if self.time_s.size == 1:
-            return self._wods[0]
+            return self._samples()[0]
         return wod_from_ship_vector(np.trapezoid(self.air_velocity_m_s, self.time_s, axis=0)
                                     / (self.time_s[-1] - self.time_s[0]))
