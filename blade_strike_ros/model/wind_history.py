@@ -96,7 +96,8 @@ class WindHistory:
 
     def _samples(self) -> tuple[WindOverDeck, ...]:
         """The samples as :class:`WindOverDeck` (:func:`wod_from_ship_vector` of each vector,
-        or those given to :meth:`from_wods`), made once."""
+        or those given to :meth:`from_wods`), made once.
+        """
         if self._wods is None:
             object.__setattr__(self, "_wods", tuple(wod_from_ship_vector(row) for row in self.air_velocity_m_s))
         return self._wods  # type: ignore[return-value]
