@@ -11,6 +11,11 @@ Each member runs the rest of the current phase from a copy of the live model sta
   posterior``: mean, sigma and time scale per axis from the window's posterior,
   :class:`~.statistics.GaussMarkovPosterior`), so the spread shrinks as the window fills
   and the advice sharpens;
+- **antithetic pairs** (``member_sampling: antithetic``, shipped): random members 1, 2 / 3, 4
+  / ... mirror each other's Gauss-Markov normals and mean offset and share the sigma, so their
+  winds mirror about the estimated mean; the mean and sigma offsets are stratified over the
+  pairs (:func:`symmetric_stratified_normals`). Each member keeps an independent draw's law;
+  the tail accounts for the pairing (:func:`.tail.predictive_moments`);
 - **seed**: :func:`situation_seed` (``ensemble_seed``, the look-ahead's index and the
   estimated statistics), so different situations draw independently and a replayed log
   draws the same members;
