@@ -904,6 +904,7 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
              f"({', '.join(f'{i:g}' for i in INTENSITIES)}) x {len(ROLLS)} roll cases "
              f"({', '.join(f'{a:g} deg / {p:g} s' for a, p in ROLLS)}); baseline deck and "
              f"rotor, shipped advisor parameters (ensemble of {members} members, "
+             f"`{cfg.ensemble_member_sampling}` draws, "
              f"tail `{cfg.ensemble_tail}`, location shift {cfg.ensemble_location_shift:g}, "
              f"spread inflation {cfg.ensemble_spread_inflation:g}, "
              f"max_risk {cfg.max_risk:g}, decision quantile {cfg.decision_quantile:g}, "
