@@ -648,8 +648,9 @@ def reading_a_skill_lines(path: Path) -> str:
         return ""
     body = text.split(head, 1)[1].split("\n## ", 1)[0]
     bullets = [line for line in body.splitlines() if line.startswith("- ")][:3]
-    return "\n".join(["Reading A's advisor skill (shipped advisor constants; archived report "
-                      "`docs/data/cw/skill.md`):",
+    return "\n".join(["Reading A's advisor skill (archived report `docs/data/cw/skill.md`, with the advisor "
+                      "of its time: 6 independent members sharing one random draw across the cases, "
+                      "fixed in session 7; not re-scored since, `docs/skill.md` has the shipped advisor's):",
                       "", *bullets, ""])
 
 
