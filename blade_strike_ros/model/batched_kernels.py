@@ -341,6 +341,9 @@ def _acceleration_batch(act, n_act, e_all, ed_all, basis, oms, contact, damper, 
     its diagonal for the structural damping (``damp_sq`` (2, nb, k): without and with the stop
     spring) are formed once for all of them: the same products, so the same results as
     ``_acceleration`` (compiled without FMA contraction) bit for bit. Otherwise member by member.
+    With 12 modes (the default) the stiffness product runs with a literal trip count (with a
+    run-time one LLVM's vector loop, 8-16 rows a pass, left 12 rows to its scalar remainder;
+    about 10 % faster here, measured alone, bit for bit).
     """
     n_blades, n_modes = e_all.shape[1], e_all.shape[2]
     m_inv, k0t_all, k2t_all, f0_all, f2_all = struct[0], struct[12], struct[13], struct[3], struct[4]
@@ -386,6 +389,13 @@ def _acceleration_batch(act, n_act, e_all, ed_all, basis, oms, contact, damper, 
             for i in range(n_modes):
                 rhs[i] = f0_all[bb, i] + om2 * f2_all[bb, i] + gen_all[m, b, i] + hinge_load * hinge_all[bb, i]
             jj = 0
+            if n_modes == 12:  # the default: a literal trip count, so LLVM vectorises all 12 rows
+                while jj + 4 <= 12:
+                    e0, e1, e2, e3 = e_all[m, b, jj], e_all[m, b, jj + 1], e_all[m, b, jj + 2], e_all[m, b, jj + 3]
+                    c0, c1, c2, c3 = kt[bb, jj], kt[bb, jj + 1], kt[bb, jj + 2], kt[bb, jj + 3]
+                    for i in range(12):
+                        rhs[i] = rhs[i] - c0[i] * e0 - c1[i] * e1 - c2[i] * e2 - c3[i] * e3
+                    jj += 4
             while jj + 4 <= n_modes:
                 e0, e1, e2, e3 = e_all[m, b, jj], e_all[m, b, jj + 1], e_all[m, b, jj + 2], e_all[m, b, jj + 3]
                 c0, c1, c2, c3 = kt[bb, jj], kt[bb, jj + 1], kt[bb, jj + 2], kt[bb, jj + 3]
