@@ -45,7 +45,7 @@ $(STAMP): $(REQ_STAMP) setup.py setup.cfg package.xml $(PACKAGE_FILES)
 	mkdir -p $(BUILD)/ros_log
 	# fill the numba cache for both copies of the kernels (the source tree that make's targets
 	# import through PYTHONPATH, and the installed one the venv's blade-strike script imports),
-	# so the first run after set-up loads them instead of compiling (~15 s)
+	# so the first run after set-up loads them instead of compiling (about 200 s a copy on this 2-core machine: simulate 50 s, the lock-step run_members 150 s)
 	$(ROS_ENV) $(BIN)/python -m blade_strike_ros.model.warmup
 	cd $(BUILD) && $(abspath $(BIN))/python -m blade_strike_ros.model.warmup
 	touch $(STAMP)
