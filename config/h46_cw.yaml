@@ -54,8 +54,8 @@ controls:
   longitudinal_cyclic_deg: {value: 2.5, source: paper}
   lateral_cyclic_deg: {value: 0.0693, source: paper}
 strike:
-  strike_tip_deflection_m: {value: 2.338, source: assumed/calibrated,
-                            note: "downward tip deflection at which a blade touches the fuselage (tunnel), calibrated to the paper's Fig. 7 read in our convention (reading A) by the rule of config/h46_paper.yaml: the middle of the interval (2.259, 2.417] m (session 10, after the reversed-flow fix; before it (2.308, 2.433] m and 2.371 m) that makes WOD 45-75 deg safe to 40 kn and unsafe at 45 kn with the 8-in criterion (the cw rotor at 45-75 deg is the ccw sweep at 285-315 deg; validation/rotation_sense.py, docs/studies.md)"}
+  strike_tip_deflection_m: {value: 2.268, source: assumed/calibrated,
+                            note: "downward tip deflection at which a blade touches the fuselage (tunnel), calibrated to the paper's Fig. 7 read in our convention (reading A) by the rule of config/h46_paper.yaml (validation/strike_fit.py, session 11; `python -m blade_strike_ros.validation.strike_fit --config config/h46_paper.yaml --mirror --compare config/h46_cw.yaml`): inside the interval (2.259, 2.417] m that makes WOD 45-75 deg safe to 40 kn and unsafe at 45 kn with the 8-in criterion (the cw rotor at 45-75 deg is the ccw sweep at 285-315 deg), 2.268 m minimises the RMS over the 24 directions of the highest safe speed against Fig. 7's words: 6.37 kn, every value in (2.259, 2.276] m giving the same envelope. Before: 2.338 m, the middle of the interval (session 10; RMS 8.48 kn), and 2.371 m before the reversed-flow fix (validation/rotation_sense.py, docs/studies.md)"}
   clearance_criterion_m: {value: 0.2032, source: paper, note: "8 in"}
   azimuth_window_deg: {value: [150.0, 210.0], source: assumed/calibrated,
                        note: "synchronisation-shaft tunnel forward of the aft hub (psi = 180 deg is forward)"}

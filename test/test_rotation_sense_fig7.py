@@ -25,6 +25,7 @@ from blade_strike_ros.validation.rotation_sense import (
     score_senses,
     write_product_envelope,
 )
+from blade_strike_ros.validation.strike_fit import fit_strike_deflection
 
 SHIPPED, PAPER, READING_A = "config/h46.yaml", "config/h46_paper.yaml", "config/h46_cw.yaml"
 PAPER_SWEEP = "docs/data/baseline_envelope.csv"  # the studies' baseline, run in the paper configuration
@@ -67,15 +68,16 @@ def test_paper_sweep_scored_both_ways():
                           np.nan_to_num(env.max_safe_speeds_m_s() / 0.514444, nan=5.0).round(3))
     targets = np.array([fig7_target_kn(d) for d in deg])
     assert ccw.rms_kn == pytest.approx(float(np.sqrt(np.mean((np.array(ccw.limits_kn) - targets) ** 2))))
-    # each file's strike sits in its own Fig. 7 interval; reading A's is the middle of cw's
+    # each file's strike sits in its own Fig. 7 interval, chosen there by the rule of validation/strike_fit.py
     lo, hi = ccw.strike_interval_m
     assert lo < strike <= hi
     lo, hi = cw_a.strike_interval_m
-    assert cw_a.strike_m == pytest.approx(0.5 * (lo + hi), abs=5e-4)
+    assert lo < cw_a.strike_m <= hi
+    assert cw_a.strike_m == pytest.approx(fit_strike_deflection(env, mirror=True).strike_m, abs=1e-9)
     assert all(s.limits_kn[i] == 40.0 for s in (ccw, cw_a) for i, d in enumerate(deg) if 45 <= d <= 75)
-    # without a given strike the other sense gets the middle of its interval
-    _, _, mid = score_senses(env, strike, "ccw")
-    assert mid.strike_m == pytest.approx(0.5 * (lo + hi))
+    # without a given strike the other sense gets the rule's value, the same as the file's
+    _, _, ruled = score_senses(env, strike, "ccw")
+    assert ruled.strike_m == pytest.approx(cw_a.strike_m, abs=1e-9)
     text = "\n".join(rotation_sense_lines(env, strike, "ccw", cw_a.strike_m))
     for s in (ccw, cw_same, cw_a):
         assert f"| {s.sense} | {s.strike_m:.3f} | {s.rms_kn:.1f} |" in text

@@ -122,7 +122,8 @@ def score_senses(baseline: Envelope, strike_m: float, sense: str = "cw",
         Rotation sense the sweep was run in (``ccw`` or ``cw``).
     other_strike_m
         The mirrored sense's own strike deflection [m] (e.g. its rotor file's); ``None``: the
-        middle of its Fig. 7 interval.
+        rule of :mod:`~blade_strike_ros.validation.strike_fit` (inside its Fig. 7 interval, the
+        value that fits all of Fig. 7 best).
 
     Returns
     -------
@@ -137,8 +138,10 @@ def score_senses(baseline: Envelope, strike_m: float, sense: str = "cw",
                                                45 * KNOT_M_S, baseline.criterion_m)
                  for s, sector in ((sense, (45.0, 60.0, 75.0)), (other, (315.0, 300.0, 285.0)))}
     if other_strike_m is None:
+        from blade_strike_ros.validation.strike_fit import fit_strike_deflection
+
         lo, hi = intervals[other]
-        other_strike_m = 0.5 * (lo + hi) if lo < hi else strike_m
+        other_strike_m = fit_strike_deflection(baseline, mirror=True).strike_m if lo < hi else strike_m
 
     def score(s: str, strike: float) -> SenseScore:
         limits = limits_at_strike_kn(baseline, strike)

@@ -33,9 +33,11 @@ from blade_strike_ros.analysis.studies import (
     run_study,
     run_study_cases,
 )
+from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.rotor_config import load_rotor_config
 from blade_strike_ros.model.simulator import BladeStrikeSimulator
 from blade_strike_ros.units import KNOT_M_S, METRE_PER_INCH
+from blade_strike_ros.validation.strike_fit import fit_markdown, fit_strike_deflection
 
 INCH = METRE_PER_INCH
 #: Order of the studies in the report.
@@ -223,8 +225,8 @@ def calibration_section(options: StudyOptions, baseline: Envelope, figures: Path
             verdict = "none disappears: they are not an artefact of the modal discretisation."
         lines += ["", f"Rerun with {more.settings.n_modes} instead of {setup.settings.n_modes} modes (the cases in the "
                   f"calibration sector 45-75 deg), of {len(in_sector)} jumps {verdict}"]
+    lines += [""] + _strike_fit_lines(baseline, strike)
     lines += [
-        "",
         f"Baseline with the rotor file's strike deflection: safe-area fraction {100 * baseline.safe_area_fraction():.1f} %.",
         "Highest safe speed (every lower speed safe too) per direction:",
         "",
@@ -255,6 +257,22 @@ def calibration_section(options: StudyOptions, baseline: Envelope, figures: Path
             other_strike = other_rotor.strike.strike_tip_deflection_m
     lines += rotation_sense_lines(baseline, strike, sense, other_strike)
     return "\n".join(lines)
+
+
+def _strike_fit_lines(baseline: Envelope, strike_m: float) -> list[str]:
+    """The rule that picks the rotor files' strike deflection inside the interval, and its runs."""
+    try:
+        fit = fit_strike_deflection(baseline)
+    except ConfigError as exc:
+        return [f"- Strike deflection not fitted against all of Fig. 7 on this grid: {exc}.", ""]
+    return [
+        "Inside that interval the 45-75 deg statement holds for every value; the rotor files take the one that",
+        "reproduces the rest of Fig. 7 best (session 11; before, the middle of the interval). Every value in a",
+        "run below gives the same envelope (the runs end where a case's deflection + criterion lies):",
+        "`python -m blade_strike_ros.validation.strike_fit --config config/h46_paper.yaml` prints it as JSON.",
+        "",
+        *fit_markdown(fit, strike_m, "paper configuration"),
+    ]
 
 
 def _port_vs_starboard(env: Envelope) -> str:
