@@ -16,8 +16,8 @@ and ``<!-- report:NAME:end -->``; ``--update`` reruns only the named sections an
 place, and the header's table lists each section's date and the physics revision
 (:data:`blade_strike_ros.model.revision.MODEL_REVISION`) it was computed with, flagging those
 older than the code's. So after a physics change the cheap sections can be redone alone and an
-expensive one that was not is visibly marked (the convergence study's physical-space runs take
-about an hour on one core). ``member_model`` and ``step_error`` also regenerate through their own
+expensive one that was not is visibly marked (the convergence study took 7 CPU-min in session
+11, an hour in earlier sessions). ``member_model`` and ``step_error`` also regenerate through their own
 modules' ``--update`` (their inner markers); ``step_error``'s leaves this table's stamp as it was
 (``--update ... --sections step_error`` restamps), ``member_model``'s restamps its section too.
 """

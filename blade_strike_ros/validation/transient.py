@@ -104,8 +104,8 @@ def _settings(case: ConvergenceCase) -> SimulationSettings:
 
 def convergence_section(figures_dir: Path, quick: bool = False) -> str:
     """Run the convergence study against the physical-space reference and the modes across wind
-    cases (:func:`robustness_section`); return markdown (about an hour on one core, the
-    physical-space runs at 0.2 and 0.5 ms; ``quick``: minutes).
+    cases (:func:`robustness_section`); return markdown (7 CPU-min on one core in session 11,
+    mostly the physical-space runs at 0.2 and 0.5 ms; ``quick``: less).
     """
     import matplotlib
 
