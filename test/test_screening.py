@@ -19,16 +19,25 @@ import pytest
 
 from blade_strike_ros.analysis.cases import CaseResult, EnvelopeSetup
 from blade_strike_ros.analysis.envelope import envelope_from_cases, run_envelope
-from blade_strike_ros.analysis.screening import check_band, needs_full, run_screened_envelope, screening_setup
+from blade_strike_ros.analysis.execution import interleaved
+from blade_strike_ros.analysis.screening import (
+    SCREEN_LEVELS,
+    check_band,
+    needs_full,
+    run_screened_envelope,
+    screen_level,
+    screening_setup,
+)
 from blade_strike_ros.analysis.store import case_to_json, cases_from_json, read_cases_csv
 from blade_strike_ros.cli import main
 from blade_strike_ros.commands._grid import grid_from_options
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.environment import GustModel
-from blade_strike_ros.model.member_models import REDUCED_CLEARANCE_BOUND_M
+from blade_strike_ros.model.member_models import REDUCED_CLEARANCE_BOUND_M, REDUCED_MEMBERS
 from blade_strike_ros.model.profiles import standard_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
 from blade_strike_ros.model.simulator import SimulationSettings
+from blade_strike_ros.validation.screen_trajectory import CHEAPER
 
 GRID = ("30:45:5", "0:270:90")  # 16 cases spanning safe and unsafe
 CLI_BASE = ["envelope", "--speeds-kn", "35,45", "--dirs-deg", "0,180", "--alpha-w-deg", "15", "--gust", "uniform",
@@ -48,14 +57,21 @@ def _fields(c: CaseResult) -> tuple:
             c.time_of_max_downward_s, c.safe, c.strike)
 
 
-def test_screened_verdicts_equal_the_full_envelope(setup: EnvelopeSetup) -> None:
+@pytest.fixture(scope="module")
+def full_grid(setup: EnvelopeSetup):
+    """The full envelope of :data:`GRID` (one process) and a band that re-runs about 6 of its 16 cases."""
     grid = grid_from_options(*GRID)
     full = run_envelope(grid, setup, workers=1)
+    margins = sorted(abs(c.min_clearance_m - full.criterion_m) for c in full.cases)
+    return grid, full, max(REDUCED_CLEARANCE_BOUND_M, 0.5 * (margins[5] + margins[6]))
+
+
+@pytest.mark.parametrize("stop", [True, False], ids=["stop", "whole-runs"])
+def test_screened_verdicts_equal_the_full_envelope(setup: EnvelopeSetup, full_grid, stop: bool) -> None:
+    grid, full, band = full_grid
     criterion = full.criterion_m
-    margins = sorted(abs(c.min_clearance_m - criterion) for c in full.cases)
-    band = max(REDUCED_CLEARANCE_BOUND_M, 0.5 * (margins[5] + margins[6]))  # about 6 of 16 cases re-run
     seen: list[CaseResult] = []
-    screened = run_screened_envelope(grid, setup, band, workers=2, on_case=seen.append)
+    screened = run_screened_envelope(grid, setup, band, stop=stop, workers=2, on_case=seen.append)
     env = screened.envelope
     np.testing.assert_array_equal(env.safe_matrix(), full.safe_matrix())
     assert env.safe_area_fraction() == full.safe_area_fraction()
@@ -65,20 +81,72 @@ def test_screened_verdicts_equal_the_full_envelope(setup: EnvelopeSetup) -> None
     by_point = {(c.speed_m_s, c.direction_rad): c for c in full.cases}
     reduced_of = {(c.speed_m_s, c.direction_rad): c for c in seen if c.model == "reduced"}
     assert len(reduced_of) == len(grid.points()) and len(seen) == len(grid.points()) + screened.rerun
+    bound = REDUCED_CLEARANCE_BOUND_M
     for c in env.cases:
         point = (c.speed_m_s, c.direction_rad)
         whole = by_point[point]
         # a case is re-run exactly when its reduced clearance lies within the band
         assert (c.model == "full") == needs_full(reduced_of[point], criterion, band)
         if c.model == "full":  # the full model's own numbers
-            assert _fields(c) == pytest.approx(_fields(whole), rel=0, abs=1e-12)
-        else:  # the reduced model, within the bound it is validated to (measured: sub-millimetre)
-            assert abs(c.min_clearance_m - whole.min_clearance_m) <= REDUCED_CLEARANCE_BOUND_M
-            assert abs(c.max_downward_tip_deflection_m - whole.max_downward_tip_deflection_m) <= REDUCED_CLEARANCE_BOUND_M
+            assert _fields(c) == pytest.approx(_fields(whole), rel=0, abs=1e-12) and not c.truncated
+        elif c.truncated:  # stopped below criterion - band: unsafe, its maxima those up to the stop
+            assert stop and not c.safe and not whole.safe and c.min_clearance_m <= criterion - band
+            assert c.min_clearance_m >= whole.min_clearance_m - bound
+            assert c.max_downward_tip_deflection_m <= whole.max_downward_tip_deflection_m + bound
+            assert c.time_of_min_clearance_s <= whole.time_of_min_clearance_s + 1.0 or c.min_clearance_m > whole.min_clearance_m
+        else:  # the screening level, within the bound it is validated to (measured: sub-millimetre)
+            assert abs(c.min_clearance_m - whole.min_clearance_m) <= bound
+            assert abs(c.max_downward_tip_deflection_m - whole.max_downward_tip_deflection_m) <= bound
             assert abs(c.min_clearance_m - criterion) > band
+    assert screened.cases_stopped == sum(1 for c in env.cases if c.truncated)
+    assert (screened.cases_stopped > 0) == stop  # the grid's fast winds stop early
     # the reduced cases are the reduced model's (another discretisation, another setup id)
     assert any(abs(reduced_of[p].min_clearance_m - by_point[p].min_clearance_m) > 0 for p in reduced_of)
-    assert screening_setup(setup).setup_id() != setup.setup_id()
+    ids = {setup.setup_id(), screening_setup(setup).setup_id(), screening_setup(setup, band).setup_id(),
+           screening_setup(setup, 2 * band).setup_id()}
+    assert len(ids) == 4
+
+
+def test_one_pool_equals_the_passes_in_this_process(setup: EnvelopeSetup, full_grid) -> None:
+    grid, _, band = full_grid
+    pooled = run_screened_envelope(grid, setup, band, workers=2)
+    alone = run_screened_envelope(grid, setup, band, workers=1)
+    def plain(env):  # (the wall-time share differs)
+        return [dataclasses.replace(c, wall_time_s=0.0) for c in env.cases]
+
+    assert plain(pooled.envelope) == plain(alone.envelope)  # same cases, every other field, both models
+    assert (pooled.rerun, pooled.reduced_run) == (alone.rerun, alone.reduced_run)
+    # the pass-1 order deals the grid out over the batches: a permutation, each batch from the whole grid
+    order = interleaved(264, 2)
+    assert sorted(order) == list(range(264)) and order[:3] == [0, 10, 20]
+
+
+def test_screen_levels_are_the_validated_ones(setup: EnvelopeSetup) -> None:
+    # the quasi-steady level is the candidate the trajectory study validated; it may stop
+    assert SCREEN_LEVELS["quasi-steady-nonlinear"] == CHEAPER
+    level = screening_setup(setup, 0.02)
+    assert (level.settings.n_modes, level.settings.dt_s, level.settings.aero_stations) == (6, 0.005, 8)
+    assert level.stop_when_unsafe and level.stop_margin_m == 0.02 and level.stop_below_m() == setup.criterion() - 0.02
+    # Leishman-Beddoes: its reduced ensemble member, whole runs (only its whole-run minimum is validated)
+    lb = dataclasses.replace(setup, settings=dataclasses.replace(setup.settings, aero_model="leishman-beddoes"))
+    member = REDUCED_MEMBERS["leishman-beddoes"]
+    got = screening_setup(lb, 0.02)
+    assert screen_level("leishman-beddoes") == (member, False) and not got.stop_when_unsafe
+    assert (got.settings.n_modes, got.settings.dt_s, got.settings.aero_stations) == (
+        member.n_modes, member.dt_s, member.aero_stations)
+
+
+def test_stop_margin_is_checked_and_keys_the_setup(setup: EnvelopeSetup) -> None:
+    for bad in (-0.01, math.nan, math.inf, 11.0, "2"):
+        with pytest.raises(ConfigError, match="stop_margin: expected a finite margin in 0..10 m") as info:
+            dataclasses.replace(setup, stop_when_unsafe=True, stop_margin_m=bad)
+        assert info.value.field == "stop_margin"
+    with pytest.raises(ConfigError, match="stop_margin: only with stop_when_unsafe"):
+        dataclasses.replace(setup, stop_margin_m=0.02)
+    stopped = dataclasses.replace(setup, stop_when_unsafe=True)
+    margin = dataclasses.replace(stopped, stop_margin_m=0.02)
+    assert margin.stop_below_m() == pytest.approx(setup.criterion() - 0.02) and stopped.stop_below_m() == setup.criterion()
+    assert len({setup.setup_id(), stopped.setup_id(), margin.setup_id()}) == 3
 
 
 def test_band_below_the_validated_bound_and_unvalidated_setups_are_refused(setup: EnvelopeSetup) -> None:
@@ -128,8 +196,8 @@ def test_cli_screen_stores_the_model_per_case_and_resumes_only_with_screen(
     code, out, _ = _cli(screen, capsys)
     assert code == 0
     info = out["inputs"]["screen"]
-    assert info["band_m"] == 10.0 and info["reduced_model"] == {"n_modes": 8, "dt_s": pytest.approx(0.01 / 3),
-                                                                "aero_stations": 8}
+    assert info["band_m"] == 10.0 and info["reduced_model"] == {"n_modes": 6, "dt_s": 0.005, "aero_stations": 8}
+    assert info["stop_below_criterion_minus_band"] is True and out["run"]["screen_stopped"] == 0  # (10 m below)
     assert info["reduced_setup_id"] != out["inputs"]["setup_id"] == full["inputs"]["setup_id"]
     assert out["run"]["screen_reduced_run"] == 4 and out["run"]["screen_rerun_full"] == 4
     assert [c["min_clearance_m"] for c in out["cases"]] == pytest.approx(
@@ -158,6 +226,7 @@ def test_cli_screen_errors_name_the_option(capsys: pytest.CaptureFixture[str], h
     for extra, message in ((["--screen", "--screen-band-mm", "5"], "--screen-band-mm: expected 10..10000 mm, got 5 mm"),
                            (["--screen-band-mm", "30"], "--screen-band-mm: needs --screen"),
                            (["--screen", "--modes", "3"], "--screen: the reduced model is not validated for n_modes 3"),
+                           (["--screen-whole-runs"], "--screen-whole-runs: needs --screen"),
                            (["--screen", "--stop-when-unsafe"], "--screen: not with stop_when_unsafe")):
         code, _, err = _cli(base + extra, capsys)
         assert code == 2 and message in err, err

@@ -11,10 +11,12 @@ Two modes are measured, one after the other, and named in the report: ``full`` (
 to the end of the profile: the whole-run maxima, as the strike calibration needs them) and
 ``stop_when_unsafe`` (``blade-strike envelope --stop-when-unsafe``: a case stops once its
 clearance is at or below the criterion; the safe matrix is checked equal to the full sweep's),
-and a third, ``screened`` (``blade-strike envelope --screen``, :mod:`~blade_strike_ros.analysis.screening`:
-every case on the reduced member model, then the cases within the default 2-cm band of the
-criterion again on the full model; its safe matrix is checked equal to the full sweep's and its
-largest clearance difference from it reported).
+a third, ``screened`` (``blade-strike envelope --screen``, :mod:`~blade_strike_ros.analysis.screening`:
+every case on the screening level, stopped once 2 cm below the criterion, then the cases within
+the default 2-cm band of the criterion again on the full model, both passes on one pool; its
+safe matrix is checked equal to the full sweep's and its largest clearance difference from it,
+over the cases not stopped, reported), and a fourth, ``screened_whole_runs`` (``--screen
+--screen-whole-runs``: pass 1 without the stops).
 The unit of ``single_run_times`` is one whole case run alone in this process
 (:func:`~blade_strike_ros.analysis.cases.run_envelope_case`, 35 kn from 90 deg, best of 3).
 """
@@ -32,7 +34,8 @@ import numpy as np
 
 from blade_strike_ros.analysis.cases import EnvelopeCase, EnvelopeSetup, run_envelope_case
 from blade_strike_ros.analysis.envelope import EnvelopeGrid, run_envelope
-from blade_strike_ros.analysis.screening import DEFAULT_BAND_M, run_screened_envelope
+from blade_strike_ros.analysis.execution import load_batch_kernels
+from blade_strike_ros.analysis.screening import DEFAULT_BAND_M, run_screened_envelope, screening_setup
 from blade_strike_ros.commands._grid import grid_from_options
 from blade_strike_ros.model.environment import GustModel
 from blade_strike_ros.model.profiles import RotorSpeedProfile, standard_profile
@@ -56,11 +59,14 @@ def _workers() -> int:
 
 def _warm_up(setup: EnvelopeSetup) -> float:
     """Run one short case in this process before timing, so numba compiles (and writes its
-    on-disk cache, which the pool's workers then load) outside the timed sweeps.
+    on-disk cache) outside the timed sweeps, and load the lock-step kernel of the batches
+    (:func:`~blade_strike_ros.analysis.execution.load_batch_kernels`, as ``blade-strike envelope``
+    does before its clock starts), which the pool's forked workers then inherit.
 
     Returns the warm-up wall time [s] (reported, not counted).
     """
     start = time.perf_counter()
+    load_batch_kernels(setup)
     profile = setup.profile
     keep = profile.time_s <= profile.time_s[0] + 0.2
     short = RotorSpeedProfile(f"{profile.name} (warm-up)", profile.time_s[keep], profile.omega_rad_s[keep])
@@ -149,19 +155,26 @@ def bench_envelope(config: str = "config/h46.yaml", budget_s: float = 600.0,
             "cases_truncated": sum(1 for c in stopped.cases if c.truncated),
             "safe_matrix_equals_full": same, "meets_goal": bool(stop_wall <= GOAL_S and same),
             "note": "cases stopped once their clearance is at or below the criterion (truncated maxima)"}
-        start = time.perf_counter()
-        screened = run_screened_envelope(full, setup, DEFAULT_BAND_M, workers=n_workers)
-        screen_wall = time.perf_counter() - start
-        same = bool(np.array_equal(screened.envelope.safe_matrix(), envelope.safe_matrix()))
         whole = {(c.speed_m_s, c.direction_rad): c.min_clearance_m for c in envelope.cases}
-        report["screened"] = {
-            "mode": "screened", "band_m": DEFAULT_BAND_M, "wall_time_s": round(screen_wall, 2),
-            "single_run_times": round(screen_wall / single_run_s, 1),
-            "cases_rerun_full": screened.rerun, "cases_reduced": screened.cases_reduced,
-            "max_clearance_difference_m": float(max(abs(c.min_clearance_m - whole[(c.speed_m_s, c.direction_rad)])
-                                                    for c in screened.envelope.cases)),
-            "safe_matrix_equals_full": same, "meets_goal": bool(screen_wall <= GOAL_S and same),
-            "note": "pass 1 every case on the reduced member model, pass 2 the full model within the band"}
+        for key, stop in (("screened", True), ("screened_whole_runs", False)):
+            start = time.perf_counter()
+            screened = run_screened_envelope(full, setup, DEFAULT_BAND_M, stop=stop, workers=n_workers)
+            screen_wall = time.perf_counter() - start
+            same = bool(np.array_equal(screened.envelope.safe_matrix(), envelope.safe_matrix()))
+            level = screening_setup(setup).settings
+            report[key] = {
+                "mode": key, "band_m": DEFAULT_BAND_M, "wall_time_s": round(screen_wall, 2),
+                "single_run_times": round(screen_wall / single_run_s, 1),
+                "level": f"{level.n_modes} modes @ {level.dt_s * 1e3:.3g} ms, {level.aero_stations} stations",
+                "cases_rerun_full": screened.rerun, "cases_reduced": screened.cases_reduced,
+                "cases_stopped": screened.cases_stopped,
+                "max_clearance_difference_m": float(max(abs(c.min_clearance_m - whole[(c.speed_m_s, c.direction_rad)])
+                                                        for c in screened.envelope.cases if not c.truncated)),
+                "safe_matrix_equals_full": same, "meets_goal": bool(screen_wall <= GOAL_S and same),
+                "meets_single_run_goal": bool(screen_wall / single_run_s <= GOAL_SINGLE_RUNS and same),
+                "note": ("pass 1 every case on the screening level, stopped 2 cm below the criterion; pass 2 the full "
+                         "model within the band; one pool" if stop else
+                         "as screened, pass 1 run to the end (no stops)")}
     else:
         report.update(wall_time_s=round(predicted, 1), measured=False,
                       note=f"extrapolated from {n_sample} sample cases ({sample_wall:.1f} s wall on "

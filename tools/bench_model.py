@@ -337,13 +337,15 @@ def goals(report: dict) -> list[dict]:
                 "wall [s]", stop["wall_time_s"], f"<= {env['goal_s']:g}", stop["meets_goal"])
             row("  in single-run times", stop["single_run_times"], f"<= {env['goal_single_run_times']:g}",
                 stop["single_run_times"] <= env["goal_single_run_times"])
-        screen = env.get("screened")
-        if screen:
-            row(f"11 x 24 envelope, --screen ({screen['cases_rerun_full']} cases re-run full; same safe matrix: "
-                f"{screen['safe_matrix_equals_full']}), wall [s]", screen["wall_time_s"], f"<= {env['goal_s']:g}",
-                screen["meets_goal"])
-            row("  in single-run times", screen["single_run_times"], f"<= {env['goal_single_run_times']:g}",
-                screen["single_run_times"] <= env["goal_single_run_times"])
+        for key, what in (("screened", "--screen"), ("screened_whole_runs", "--screen --screen-whole-runs")):
+            screen = env.get(key)
+            if screen:
+                stopped = f"{screen['cases_stopped']} stopped in pass 1, " if "cases_stopped" in screen else ""
+                row(f"11 x 24 envelope, {what} ({stopped}{screen['cases_rerun_full']} cases re-run full; same safe "
+                    f"matrix: {screen['safe_matrix_equals_full']}), wall [s]", screen["wall_time_s"],
+                    f"<= {env['goal_s']:g}", screen["meets_goal"])
+                row("  in single-run times", screen["single_run_times"], f"<= {env['goal_single_run_times']:g}",
+                    screen["single_run_times"] <= env["goal_single_run_times"])
     first = report.get("first_simulate")
     if first:
         row("first simulate in a new process / warm real time factor", first["first_over_warm"], ">= 0.8",

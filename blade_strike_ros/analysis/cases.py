@@ -68,6 +68,12 @@ class EnvelopeSetup:
         the run up to the stop, not of the whole run (no strike calibration from them, see
         :meth:`CaseResult.judged`), and its ``strike`` says whether it struck by then. Steady
         cases only (not with ``turbulence``).
+    stop_margin_m
+        With :attr:`stop_when_unsafe`: stop once the clearance is at or below the criterion
+        minus this margin [m] (0 by default; >= 0, finite). Pass 1 of a screened envelope
+        (:mod:`~blade_strike_ros.analysis.screening`) stops its reduced-model cases this far
+        below the criterion, beyond the reduced model's validated error, so a stopped case is
+        unsafe on the full model too.
     """
 
     rotor: RotorConfig | str
@@ -78,6 +84,7 @@ class EnvelopeSetup:
     ship: Any = None
     turbulence: Any = None
     stop_when_unsafe: bool = False
+    stop_margin_m: float = 0.0
 
     def __post_init__(self) -> None:
         if self.criterion_m is not None and not (math.isfinite(self.criterion_m) and self.criterion_m >= 0):
@@ -85,6 +92,15 @@ class EnvelopeSetup:
         if self.stop_when_unsafe and self.turbulence is not None:
             raise ConfigError("stop_when_unsafe: steady cases only (a turbulent cell is judged by its members' "
                               "risk, not by one run's clearance)", field="stop_when_unsafe")
+        m = self.stop_margin_m
+        if not (isinstance(m, (int, float)) and math.isfinite(m) and 0.0 <= m <= 10.0):
+            raise ConfigError(f"stop_margin: expected a finite margin in 0..10 m, got {m!r}", field="stop_margin")
+        if m > 0.0 and not self.stop_when_unsafe:
+            raise ConfigError("stop_margin: only with stop_when_unsafe", field="stop_margin")
+
+    def stop_below_m(self, rotor: RotorConfig | None = None) -> float:
+        """Clearance [m] at or below which a :attr:`stop_when_unsafe` case stops: criterion - margin."""
+        return self.criterion(rotor) - float(self.stop_margin_m)
 
     def criterion(self, rotor: RotorConfig | None = None) -> float:
         """The clearance criterion [m]: :attr:`criterion_m`, else the rotor file's."""
@@ -123,6 +139,8 @@ class EnvelopeSetup:
             data["turbulence"] = _plain(dataclasses.asdict(self.turbulence))
         if self.stop_when_unsafe:  # only when set: its rows hold truncated maxima (ids of full sweeps unchanged)
             data["stop_when_unsafe"] = True
+        if self.stop_margin_m:  # only when set (ids of plain stop sweeps unchanged)
+            data["stop_margin_m"] = round(float(self.stop_margin_m), 12)
         data |= revision.revision_key()  # the physics' revision (none at 0: ids from before it stay valid)
         text = json.dumps(data, sort_keys=True, default=repr)
         return hashlib.sha1(text.encode()).hexdigest()[:12]

@@ -36,8 +36,9 @@ def run_case_batch(cases: Sequence[EnvelopeCase]) -> list[CaseResult]:
 
     One frozen modal system is built per distinct rotor and settings (the simulator's set-up,
     bases and projections, is a large part of one case), and the cases in steady wind of one
-    system run together as the members of one batch (:func:`run_steady_cases`). Turbulent cells
-    run one by one on the shared system. Top-level and of plain data (pool, Dask).
+    system run together as the members of one batch (:func:`run_steady_cases`); a lone steady
+    case (not ``stop_when_unsafe``) runs as a single run, which a lock-step member equals.
+    Turbulent cells run one by one on the shared system. Top-level and of plain data (pool, Dask).
     """
     from blade_strike_ros.model.dynamics import build_modal_system
 
@@ -58,6 +59,11 @@ def run_case_batch(cases: Sequence[EnvelopeCase]) -> list[CaseResult]:
         else:
             out[index] = run_envelope_case(case, system=systems[key])
     for key, indices in batches.items():
+        if len(indices) == 1 and not cases[indices[0]].setup.stop_when_unsafe:
+            # a lone case as a single run: the same numbers (a lock-step member is its single run),
+            # 1.46x less CPU than a lock-step group of one (0.12 vs 0.176 s, H-46 run-up)
+            out[indices[0]] = run_envelope_case(cases[indices[0]], system=systems[key])
+            continue
         for i, result in zip(indices, run_steady_cases(systems[key], [cases[i] for i in indices])):
             out[i] = result
     share = (time.perf_counter() - start) / max(len(cases), 1)
@@ -81,7 +87,7 @@ def run_steady_cases(system: Any, cases: Sequence[EnvelopeCase]) -> list[CaseRes
     With :attr:`~blade_strike_ros.analysis.cases.EnvelopeSetup.stop_when_unsafe`, the batch is
     advanced in chunks of whole profile intervals (:data:`STOP_CHECK_INTERVAL_S`; a profile
     split at its samples is the same integration) and a member whose clearance is
-    at or below the criterion (or not finite) after a chunk leaves the batch, its result
+    at or below the criterion (minus the setup's ``stop_margin_m``; or not finite) after a chunk leaves the batch, its result
     marked ``truncated``; the members that run to the end are the full runs. The members'
     kernel arrays are packed once and kept across the chunks (a chunk's intervals counted from
     0), so a safe batch in this mode costs what the full run costs (unpacking and repacking
@@ -105,6 +111,7 @@ def run_steady_cases(system: Any, cases: Sequence[EnvelopeCase]) -> list[CaseRes
     setup = cases[0].setup
     profile = setup.profile
     criterion = setup.criterion(system.rotor)
+    stop_below = setup.stop_below_m(system.rotor)  # (the criterion unless a margin is set)
     winds = [WindOverDeck(c.speed_m_s, c.direction_rad) for c in cases]
     sims = []
     for wind in winds:
@@ -153,7 +160,7 @@ def run_steady_cases(system: Any, cases: Sequence[EnvelopeCase]) -> list[CaseRes
         if setup.stop_when_unsafe and b < n:
             for m in active:
                 clearance = packed[0][m, S_MIN_CLEAR] if stepper is not None else sims[m].state.min_clearance_m
-                truncated[m] = not clearance > criterion
+                truncated[m] = not clearance > stop_below
             active = [m for m in active if not truncated[m]]
     if stepper is not None:
         for m, sim in enumerate(sims):
@@ -236,6 +243,92 @@ def run_cases(
             else:
                 _run_pool(todo, n, collect)
     return [r for r in out if r is not None]
+
+
+def load_batch_kernels(setup: Any) -> float:
+    """Load (or compile) the compiled kernels of a batch of ``setup``'s cases in this process; seconds.
+
+    A worker forked after this call inherits them (the local process pool on Linux), so each
+    worker does not load the lock-step kernel (:func:`~blade_strike_ros.model.batched_kernels.advance_group`)
+    from the numba cache again on its first batch (measured ~0.2-0.4 s a worker). Runs one case
+    of ``setup`` over the first interval of its profile, with the full model's settings; 0
+    on the numpy path.
+    """
+    from blade_strike_ros.model.profiles import RotorSpeedProfile
+
+    start = time.perf_counter()
+    profile = setup.profile
+    short = RotorSpeedProfile(f"{profile.name} (kernel load)", profile.time_s[:2], profile.omega_rad_s[:2])
+    one = dataclasses.replace(setup, profile=short, ship=None, turbulence=None, stop_when_unsafe=False,
+                              stop_margin_m=0.0)
+    run_case_batch([EnvelopeCase(one, 10.0, 0.0), EnvelopeCase(one, 10.0, 1.0)])
+    return time.perf_counter() - start
+
+
+def interleaved(n_cases: int, workers: int) -> list[int]:
+    """An order of ``n_cases`` cases that deals them out over the batches of :func:`_batches`
+    (case ``k`` to batch ``k mod n_batches``), so each batch holds cases from the whole grid.
+
+    A grid in speed-major order puts the fast winds, whose cases stop early in a
+    ``stop_when_unsafe`` sweep, into the last batches; dealt out, the batches cost about the same.
+    """
+    n_batches = len(_batches(n_cases, workers))
+    return [i for k in range(n_batches) for i in range(k, n_cases, n_batches)] if n_batches else []
+
+
+def run_cases_then(
+    cases: Sequence[EnvelopeCase],
+    then: Callable[[list[EnvelopeCase], list[CaseResult]], Sequence[EnvelopeCase]],
+    workers: int,
+    on_first: Callable[[int, CaseResult], None],
+    on_then: Callable[[EnvelopeCase, CaseResult], None],
+) -> None:
+    """Run ``cases`` and the follow-up cases they call for on ONE local process pool.
+
+    After each batch of ``cases`` (:func:`_batches`) finishes, ``then(its cases, their results)`` returns the
+    cases to run next (e.g. pass 2 of a screened envelope); they go to the pool ahead of the
+    batches of ``cases`` not yet submitted, split over the workers, so no second pool starts and
+    no worker waits for a second pass to begin. At most ``workers + 1`` batches are in the pool
+    at a time. ``on_first(index, result)`` and ``on_then(case, result)`` are called in this
+    process as the results arrive.
+
+    Raises
+    ------
+    ConfigError
+        ``workers`` < 2 (one worker: run the passes in this process with :func:`run_cases`).
+    """
+    if not (isinstance(workers, int) and workers >= 2):
+        raise ConfigError(f"workers: expected an integer >= 2 for a pool, got {workers!r}", field="workers")
+    from collections import deque
+
+    first = deque(("first", list(b)) for b in _batches(len(cases), workers))
+    follow: deque[tuple[str, list[EnvelopeCase]]] = deque()
+    executor = ProcessPoolExecutor(max_workers=workers)
+    pending: dict[Future, tuple[str, Any]] = {}
+    try:
+        while first or follow or pending:
+            while (follow or first) and len(pending) < workers + 1:
+                kind, items = follow.popleft() if follow else first.popleft()
+                batch = [cases[i] for i in items] if kind == "first" else items
+                pending[executor.submit(run_case_batch, batch)] = (kind, items)
+            finished, _ = wait(set(pending), return_when=FIRST_COMPLETED)
+            for future in finished:
+                kind, items = pending.pop(future)
+                results = future.result()
+                if kind == "first":
+                    for index, result in zip(items, results):
+                        on_first(index, result)
+                    more = list(then([cases[i] for i in items], results))
+                    n = min(len(more), workers)
+                    for k in range(n):  # spread over the workers
+                        follow.append(("then", more[k::n]))
+                else:
+                    for case, result in zip(items, results):
+                        on_then(case, result)
+    except BaseException:
+        executor.shutdown(wait=False, cancel_futures=True)
+        raise
+    executor.shutdown(wait=True)
 
 
 def _run_pool(todo: list[EnvelopeCase], workers: int, collect: Callable[[int, CaseResult], None]) -> None:

@@ -1,28 +1,48 @@
-"""Screened envelope: every case on the reduced member model, the ones near the criterion again on the full model.
+"""Screened envelope: every case on a coarser screening level, the ones near the criterion again on the full model.
 
 ``blade-strike envelope --screen`` (not the default). A case's verdict is
 ``min_clearance > criterion`` (Keller & Smith 1999, "Engage Envelope Study", Figs. 7-9), so
 only cases whose clearance lies near the criterion can change verdict with a small model error.
 
 Pass 1
-    Every grid case runs with the reduced member model
-    (:data:`~blade_strike_ros.model.member_models.REDUCED_MEMBERS`: 8 modes per mode set at an
-    RK4 step of 10/3 ms, 8 aerodynamic stations for the quasi-steady nonlinear sections; the
-    physics, eqs. 10-16, is the full model's). It is validated against the full model (12
-    modes, 2 ms, 16 stations) only for the shipped rotor and the default model options, to
-    :data:`~blade_strike_ros.model.member_models.REDUCED_CLEARANCE_BOUND_M` = 1 cm of minimum
-    clearance (docs/validation.md, "Reduced member model": measured at most 0.2 mm over the
-    264-case baseline envelope, 0.4 mm on the cases, 2.0 mm on 32 gusty members). Elsewhere
-    the screen is refused (:func:`screening_setup` raises, naming ``screen``): it never falls
-    back silently.
+    Every grid case runs on a screening level: the full model's physics (eqs. 10-16) on a
+    coarser discretisation, :func:`screen_level`. For the quasi-steady nonlinear sections it is
+    :data:`SCREEN_LEVELS` (6 modes per mode set at an RK4 step of 5 ms, 8 aerodynamic
+    stations: pass-1 CPU 1.37x less than the reduced ensemble member's), validated against the
+    full model (12 modes, 2 ms, 16 stations) on the bars of docs/validation.md, "Screening
+    levels: the clearance trajectory" (273 cases: whole-run minimum clearance and maximum tip
+    deflection within 0.9 mm, running minimum within 4.0 mm at every stop check; bars 1 cm);
+    for another section model with a reduced ensemble member
+    (:data:`~blade_strike_ros.model.member_models.REDUCED_MEMBERS`, Leishman-Beddoes: 8 modes
+    @ 10/3 ms, 16 stations, docs/validation.md "Reduced member model") that member, run to the
+    end. Either is trusted to
+    :data:`~blade_strike_ros.model.member_models.REDUCED_CLEARANCE_BOUND_M` = 1 cm, for the
+    shipped rotor and the default model options only; elsewhere the screen is refused
+    (:func:`screening_setup` raises, naming ``screen``): it never falls back silently.
+
+    With ``stop`` (the default) and a level whose trajectory is validated
+    (:data:`SCREEN_LEVELS`), a case stops once its running minimum clearance is at or below
+    ``criterion - band_m``, at the stop checks of a ``stop_when_unsafe`` sweep
+    (:data:`~blade_strike_ros.analysis.execution.STOP_CHECK_INTERVAL_S`): it is unsafe on the
+    full model too, because the full model's running minimum at that time is within the bound of
+    the level's (the study above measures that error at every stop check, not only the whole
+    run's minimum). Such a row is
+    :attr:`~blade_strike_ros.analysis.cases.CaseResult.truncated` (its minimum clearance and
+    maximum deflection those up to the stop) and of model ``reduced``; ``stop=False`` runs every
+    pass-1 case to the end.
 Pass 2
     Every case whose reduced minimum clearance lies within ``band_m`` of the criterion
     (``|c - criterion| <= band_m``, or not finite) runs again on the full model and its result
     replaces the reduced one. ``band_m`` must be at least the validated bound (a smaller band
     would trust the reduced model closer than it was validated); the default
-    :data:`DEFAULT_BAND_M` (2 cm, the study band of docs/validation.md) is twice it.
+    :data:`DEFAULT_BAND_M` (2 cm, the study band of docs/validation.md) is twice it. On a local
+    process pool both passes share one pool: a pass-1 batch's pass-2 cases go to the pool as
+    soon as it finishes, ahead of the pass-1 batches not yet started
+    (:func:`~blade_strike_ros.analysis.execution.run_cases_then`), and the pass-1 cases are dealt
+    out over the batches so they cost about the same
+    (:func:`~blade_strike_ros.analysis.execution.interleaved`).
 
-So every verdict equals the full envelope's as long as the reduced model is within ``band_m``
+So every verdict equals the full envelope's as long as the level is within ``band_m``
 of the full one, which its validation bounds by 1 cm; the cases of pass 2 are the full model's
 bit for bit, the others within the validated bound. Each result says which model produced it
 (:attr:`~blade_strike_ros.analysis.cases.CaseResult.model`, the CSV/JSON column ``model``), and
@@ -39,12 +59,13 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from blade_strike_ros.analysis.cases import CaseResult, EnvelopeCase, EnvelopeSetup
-from blade_strike_ros.analysis.envelope import Envelope, EnvelopeGrid, run_envelope
-from blade_strike_ros.analysis.execution import default_workers, run_cases
+from blade_strike_ros.analysis.envelope import Envelope, EnvelopeGrid
+from blade_strike_ros.analysis.execution import default_workers, interleaved, run_cases, run_cases_then
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.member_models import (
     REDUCED_CLEARANCE_BOUND_M,
     REDUCED_MEMBERS,
+    MemberModel,
     not_validated_because,
 )
 from blade_strike_ros.model.simulator import BladeStrikeSimulator
@@ -55,10 +76,22 @@ DEFAULT_BAND_M = 0.02
 #: Largest band accepted [m] (a band this wide re-runs practically every case).
 MAX_BAND_M = 10.0
 
-#: Pass 2 runs in this process (not on a second process pool) when it has at most this many
-#: cases per worker: starting a pool costs ~0.3 s, about two cases (measured on the H-46
-#: run-up, 3 cases: 0.43 s in this process against 0.58 s on 2 workers).
-PASS2_IN_PROCESS_PER_WORKER = 2
+#: Pass-1 levels whose clearance trajectory (running minimum at every stop check) is validated
+#: against the full model (docs/validation.md, "Screening levels: the clearance trajectory";
+#: :mod:`blade_strike_ros.validation.screen_trajectory`), per section model: pass 1 may stop there.
+SCREEN_LEVELS: dict[str, MemberModel] = {"quasi-steady-nonlinear": MemberModel(n_modes=6, dt_s=5e-3, aero_stations=8)}
+
+
+def screen_level(aero_model: str) -> tuple[MemberModel, bool]:
+    """Pass 1's discretisation for a section model, and whether its cases may stop early.
+
+    :data:`SCREEN_LEVELS` where the trajectory is validated (stops allowed), else the reduced
+    ensemble member of :data:`~blade_strike_ros.model.member_models.REDUCED_MEMBERS` (whole
+    runs: only its whole-run minimum is validated). ``KeyError`` for a model with neither.
+    """
+    if aero_model in SCREEN_LEVELS:
+        return SCREEN_LEVELS[aero_model], True
+    return REDUCED_MEMBERS[aero_model], False
 
 
 def check_band(band_m: float) -> float:
@@ -80,8 +113,13 @@ def check_band(band_m: float) -> float:
     return float(band_m)
 
 
-def screening_setup(setup: EnvelopeSetup) -> EnvelopeSetup:
-    """The setup of pass 1: ``setup`` with the reduced member model's discretisation.
+def screening_setup(setup: EnvelopeSetup, stop_band_m: float | None = None) -> EnvelopeSetup:
+    """The setup of pass 1: ``setup`` with the screening level's discretisation (:func:`screen_level`).
+
+    With ``stop_band_m``, and where the level may stop, its cases stop once their clearance is
+    at or below the criterion minus that band (``stop_when_unsafe`` with ``stop_margin_m``; the
+    band checked by :func:`check_band`); ``None``: whole runs. The setup id differs between
+    the two.
 
     Raises
     ------
@@ -89,7 +127,7 @@ def screening_setup(setup: EnvelopeSetup) -> EnvelopeSetup:
         (field ``screen``) when the reduced model is not validated for ``setup``: turbulent
         cells (``--ensemble``), ``stop_when_unsafe`` (a truncated clearance cannot be screened),
         non-default model options, or a rotor on which the reduced step is outside the RK4
-        stability limit of its modes.
+        stability limit of its modes; (field ``screen_band``) a bad ``stop_band_m``.
     """
     if setup.turbulence is not None:
         raise ConfigError("screen: steady cases only (the reduced model is not validated for --ensemble cells)",
@@ -101,17 +139,23 @@ def screening_setup(setup: EnvelopeSetup) -> EnvelopeSetup:
     if why is not None:
         raise ConfigError(f"screen: the reduced model is not validated for {why}; run without --screen",
                           field="screen")
-    reduced = REDUCED_MEMBERS[setup.settings.aero_model].apply(setup.settings)
+    level, may_stop = screen_level(setup.settings.aero_model)
+    reduced = level.apply(setup.settings)
     try:
         BladeStrikeSimulator(setup.rotor_config(), reduced, setup.roll)
     except ConfigError as exc:
         raise ConfigError(f"screen: the reduced model cannot run on this rotor ({exc}); run without --screen",
                           field="screen") from None
-    return dataclasses.replace(setup, settings=reduced)
+    if stop_band_m is None or not may_stop:
+        return dataclasses.replace(setup, settings=reduced)
+    return dataclasses.replace(setup, settings=reduced, stop_when_unsafe=True, stop_margin_m=check_band(stop_band_m))
 
 
 def needs_full(case: CaseResult, criterion_m: float, band_m: float) -> bool:
-    """True when a reduced case lies within ``band_m`` of the criterion (or is not finite)."""
+    """True when a reduced case lies within ``band_m`` of the criterion (or is not finite).
+
+    (A case stopped in pass 1 lies at least ``band_m`` below it: never, unless not finite.)
+    """
     c = case.min_clearance_m
     return not math.isfinite(c) or abs(c - criterion_m) <= band_m
 
@@ -130,12 +174,20 @@ class ScreenedEnvelope:
         Number of cases run on the full model in pass 2 by this call.
     reduced_run
         Number of cases run on the reduced model in pass 1 by this call.
+    stop
+        Pass 1 stopped its cases below the criterion minus the band (:func:`screen_level`).
     """
 
     envelope: Envelope
     band_m: float
     rerun: int
     reduced_run: int
+    stop: bool = True
+
+    @property
+    def cases_stopped(self) -> int:
+        """Cases of the envelope stopped in pass 1 (:attr:`CaseResult.truncated`, model reduced)."""
+        return sum(1 for c in self.envelope.cases if c.truncated)
 
     @property
     def cases_full(self) -> int:
@@ -153,6 +205,7 @@ def run_screened_envelope(
     setup: EnvelopeSetup,
     band_m: float = DEFAULT_BAND_M,
     *,
+    stop: bool = True,
     workers: int | None = None,
     scheduler_address: str | None = None,
     done: Iterable[CaseResult] = (),
@@ -170,16 +223,22 @@ def run_screened_envelope(
     band_m
         Re-run band around the criterion [m], at least the validated bound
         (:func:`check_band`).
+    stop
+        Stop a pass-1 case once its clearance is at or below ``criterion - band_m`` (truncated
+        row; module docstring) where the level's trajectory is validated; ``False``: every
+        pass-1 case runs to the end.
     workers, scheduler_address
-        As :func:`~blade_strike_ros.analysis.envelope.run_envelope` (both passes; a pass 2 of at
-        most :data:`PASS2_IN_PROCESS_PER_WORKER` cases per worker runs in this process).
+        As :func:`~blade_strike_ros.analysis.envelope.run_envelope`. On a local pool of two or
+        more workers both passes share one pool; on Dask, pass 2 follows pass 1; with one worker
+        both run in this process.
     done
         Cases already finished (resume), of either model: a grid point with a full case is
         final; one with only a reduced case is re-run on the full model when within the band.
     on_case
         Called with each new result (its ``model`` set) as it completes.
     on_pass2
-        Called once with the number of cases of pass 2 before they start (progress bar).
+        Called with the number of further pass-2 cases each time some are found, before they
+        start (progress bar).
 
     Raises
     ------
@@ -187,39 +246,52 @@ def run_screened_envelope(
         A bad band or a setup the reduced model is not validated for (:func:`screening_setup`).
     """
     band = check_band(band_m)
-    reduced_setup = screening_setup(setup)
+    reduced_setup = screening_setup(setup, band if stop else None)
     criterion = setup.criterion()
     final: dict[tuple[int, int], CaseResult] = {}
     for c in done:
         ij = grid.index(c.speed_m_s, c.direction_rad)
         if ij is not None and (ij not in final or c.model == "full"):
             final[ij] = c.judged(criterion)
-    reduced_run = 0
+    counts = {"reduced": 0, "full": 0}
 
-    def collect_reduced(result: CaseResult) -> None:
-        nonlocal reduced_run
-        reduced_run += 1
-        result = dataclasses.replace(result, model="reduced")
+    def collect(result: CaseResult, model: str) -> None:
+        counts[model] += 1
+        result = dataclasses.replace(result, model=model)
         ij = grid.index(result.speed_m_s, result.direction_rad)
-        if ij is not None:  # (always: pass 1 runs grid points only)
+        if ij is not None:  # (always: the passes run grid points only)
             final[ij] = result
         if on_case is not None:
             on_case(result)
 
-    run_envelope(grid, reduced_setup, workers=workers, scheduler_address=scheduler_address,
-                 done=list(final.values()), on_case=collect_reduced)
-    todo = sorted(ij for ij, c in final.items() if c.model == "reduced" and needs_full(c, criterion, band))
-    if on_pass2 is not None:
-        on_pass2(len(todo))
+    def within_band(results: Iterable[CaseResult]) -> list[EnvelopeCase]:
+        """Full-model cases of the grid points of reduced ``results`` within the band (announced)."""
+        points = sorted({grid.index(r.speed_m_s, r.direction_rad) for r in results
+                         if needs_full(r, criterion, band)} - {None})
+        if points and on_pass2 is not None:
+            on_pass2(len(points))
+        return [EnvelopeCase(setup, grid.speeds_m_s[i], grid.directions_rad[j]) for i, j in points]
 
-    def collect_full(index: int, result: CaseResult) -> None:
-        final[todo[index]] = result
-        if on_case is not None:
-            on_case(result)
-
+    pass1 = [EnvelopeCase(reduced_setup, grid.speeds_m_s[i], grid.directions_rad[j])
+             for i in range(grid.shape[0]) for j in range(grid.shape[1]) if (i, j) not in final]
     n_workers = workers if workers is not None else default_workers()
-    pass2_workers = 1 if scheduler_address is None and len(todo) <= PASS2_IN_PROCESS_PER_WORKER * n_workers else workers
-    run_cases([EnvelopeCase(setup, grid.speeds_m_s[i], grid.directions_rad[j]) for i, j in todo],
-              workers=pass2_workers, scheduler_address=scheduler_address, on_result=collect_full)
+    if scheduler_address is None and n_workers >= 2 and pass1:
+        # one pool: each pass-1 batch's pass-2 cases are fed to it as the batch finishes
+        resumed = within_band(c for c in final.values() if c.model == "reduced")  # (an interrupted screen's)
+        pass1 = resumed + [pass1[i] for i in interleaved(len(pass1), n_workers)]
+
+        def model_of(case: EnvelopeCase) -> str:
+            return "reduced" if case.setup is reduced_setup else "full"
+
+        run_cases_then(pass1, lambda batch, results: within_band(
+                           r for c, r in zip(batch, results) if model_of(c) == "reduced"),
+                       n_workers, lambda index, result: collect(result, model_of(pass1[index])),
+                       lambda _case, result: collect(result, "full"))
+    else:
+        run_cases(pass1, workers=workers, scheduler_address=scheduler_address,
+                  on_result=lambda _index, result: collect(result, "reduced"))
+        run_cases(within_band(c for c in final.values() if c.model == "reduced"), workers=workers,
+                  scheduler_address=scheduler_address, on_result=lambda _index, result: collect(result, "full"))
     cases = tuple(final[ij] for ij in sorted(final))
-    return ScreenedEnvelope(Envelope(grid, cases, float(criterion)), band, len(todo), reduced_run)
+    return ScreenedEnvelope(Envelope(grid, cases, float(criterion)), band, counts["full"], counts["reduced"],
+                            reduced_setup.stop_when_unsafe)

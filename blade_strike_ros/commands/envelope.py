@@ -12,9 +12,11 @@ width), see :mod:`blade_strike_ros.analysis.envelope`. Cases run on a local proc
 flushed per case, and ``--resume`` skips the cases already in it. ``--stop-when-unsafe`` stops a
 case once its clearance is at or below the criterion (the verdicts are those of the full runs;
 the case's maxima are then those up to the stop, marked ``truncated``). ``--screen`` runs every
-case on the reduced member model first and again on the full model those within
+case on a coarser screening level first (6 modes @ 5 ms, 8 stations for the quasi-steady
+sections; the reduced ensemble member for Leishman-Beddoes) and again on the full model those within
 ``--screen-band-mm`` of the criterion (:mod:`blade_strike_ros.analysis.screening`; each case's
-``model`` says which model produced it).
+``model`` says which model produced it); a reduced case stops once its clearance is at or below
+the criterion minus the band (truncated, unsafe) unless ``--screen-whole-runs``.
 """
 
 from __future__ import annotations
@@ -29,7 +31,14 @@ from pathlib import Path
 
 from blade_strike_ros.analysis.cases import CaseResult, EnvelopeSetup
 from blade_strike_ros.analysis.envelope import Envelope, envelope_from_cases, run_envelope
-from blade_strike_ros.analysis.screening import DEFAULT_BAND_M, check_band, run_screened_envelope, screening_setup
+from blade_strike_ros.analysis.execution import load_batch_kernels
+from blade_strike_ros.analysis.screening import (
+    DEFAULT_BAND_M,
+    check_band,
+    run_screened_envelope,
+    screen_level,
+    screening_setup,
+)
 from blade_strike_ros.analysis.store import (
     cases_from_json,
     open_for_append,
@@ -48,7 +57,7 @@ from blade_strike_ros.commands._grid import ProgressBar, grid_from_options
 from blade_strike_ros.commands.simulate import add_model_args, add_turbulence_args, settings_from_args
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.environment import ShipRoll
-from blade_strike_ros.model.member_models import REDUCED_CLEARANCE_BOUND_M, REDUCED_MEMBERS
+from blade_strike_ros.model.member_models import REDUCED_CLEARANCE_BOUND_M
 from blade_strike_ros.model.profiles import resolve_profile, truncate_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
 from blade_strike_ros.model.simulator import BladeStrikeSimulator
@@ -82,13 +91,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "verdicts, less work); such cases are marked truncated: their minimum clearance "
                         "and maximum deflection are those up to the stop (not for strike calibration)")
     p.add_argument("--screen", action="store_true",
-                   help="screened envelope: every case on the reduced member model (8 modes @ 10/3 ms, 8 "
-                        "stations; validated to 1 cm for the default model options only, refused elsewhere), "
+                   help="screened envelope: every case on a coarser screening level (quasi-steady: 6 modes @ 5 "
+                        "ms, 8 stations; Leishman-Beddoes: the reduced member; validated to 1 cm for the default "
+                        "model options only, refused elsewhere), "
                         "then on the full model each case within --screen-band-mm of the criterion (same "
                         "verdicts; column 'model' says which model produced a case)")
     p.add_argument("--screen-band-mm", type=float, default=None,
                    help="with --screen: re-run band around the criterion [mm], 10..10000 (default 20; "
                         "not below the reduced model's validated 10 mm)")
+    p.add_argument("--screen-whole-runs", action="store_true",
+                   help="with --screen: run every reduced case to the end (default: a reduced case stops, "
+                        "truncated and unsafe, once its clearance is at or below the criterion minus the band)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=None,
                        help="local worker processes (default: one per core; 1 = in this process)")
@@ -182,9 +195,12 @@ def run(args: argparse.Namespace) -> int:
     screen_id = None
     if args.screen_band_mm is not None and not args.screen:
         raise ConfigError("--screen-band-mm: needs --screen")
+    if args.screen_whole_runs and not args.screen:
+        raise ConfigError("--screen-whole-runs: needs --screen")
+    stop = not args.screen_whole_runs
     if args.screen:
         band_m = check_band(DEFAULT_BAND_M if args.screen_band_mm is None else args.screen_band_mm / 1000.0)
-        screen_id = screening_setup(setup).setup_id()
+        screen_id = screening_setup(setup, band_m if stop else None).setup_id()
     ids = {"full": setup_id} if screen_id is None else {"full": setup_id, "reduced": screen_id}
     done: list[CaseResult] = []
     csv_path = Path(args.csv) if args.csv else None
@@ -213,8 +229,11 @@ def run(args: argparse.Namespace) -> int:
     def on_pass2(n: int) -> None:
         progress.total += n
 
-    # kernels loaded (or compiled) before the clock starts: reported as compile_s, apart
+    # kernels loaded (or compiled) before the clock starts: reported as compile_s, apart (the lock-step
+    # kernel of the batches too, so the forked workers of a local pool inherit it)
     compile_s = BladeStrikeSimulator(rotor, settings).load_kernels()
+    if args.dask_scheduler is None and turbulence is None:
+        compile_s += load_batch_kernels(setup)
     start = time.perf_counter()
     screened = None
     try:
@@ -222,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
             envelope = run_envelope(grid, setup, workers=args.workers, scheduler_address=args.dask_scheduler,
                                     done=done, on_case=on_case)
         else:
-            screened = run_screened_envelope(grid, setup, band_m, workers=args.workers,
+            screened = run_screened_envelope(grid, setup, band_m, stop=stop, workers=args.workers,
                                              scheduler_address=args.dask_scheduler, done=done,
                                              on_case=on_case, on_pass2=on_pass2)
             envelope = screened.envelope
@@ -252,16 +271,18 @@ def run(args: argparse.Namespace) -> int:
         "turbulence": None if turbulence is None else turbulence.describe(),
         "stop_when_unsafe": args.stop_when_unsafe,
         "screen": None if screened is None else {
-            "band_m": screened.band_m, "reduced_setup_id": screen_id,
-            "reduced_model": dataclasses.asdict(REDUCED_MEMBERS[settings.aero_model]),
+            "band_m": screened.band_m, "reduced_setup_id": screen_id, "stop_below_criterion_minus_band": stop,
+            "reduced_model": dataclasses.asdict(screen_level(settings.aero_model)[0]),
             "validated_bound_m": REDUCED_CLEARANCE_BOUND_M,
-            "validation": "docs/validation.md, section Reduced member model"}}
+            "validation": "docs/validation.md, sections Screening levels: the clearance trajectory (quasi-steady) "
+                          "and Reduced member model (Leishman-Beddoes)"}}
     payload["run"] = {"cases_run": total - resumed if screened is None else screened.reduced_run + screened.rerun,
                       "cases_resumed": resumed,
                       "cases_truncated": sum(1 for c in envelope.cases if c.truncated), "wall_time_s": wall,
                       "compile_s": compile_s, "workers": args.workers, "dask_scheduler": args.dask_scheduler, "csv": args.csv}
     if screened is not None:
         payload["run"] |= {"screen_reduced_run": screened.reduced_run, "screen_rerun_full": screened.rerun,
+                           "screen_stopped": screened.cases_stopped,
                            "cases_full": screened.cases_full, "cases_reduced": screened.cases_reduced}
     if args.plot:
         from blade_strike_ros.plots.envelope_plot import plot_envelope
