@@ -35,7 +35,7 @@ import numpy as np
 from blade_strike_ros.analysis.cases import EnvelopeCase, EnvelopeSetup, run_envelope_case
 from blade_strike_ros.analysis.envelope import EnvelopeGrid, run_envelope
 from blade_strike_ros.analysis.execution import load_batch_kernels
-from blade_strike_ros.analysis.screening import DEFAULT_BAND_M, run_screened_envelope, screening_setup
+from blade_strike_ros.analysis.screening import DEFAULT_BAND_M, run_screened_envelope, screen_level
 from blade_strike_ros.commands._grid import grid_from_options
 from blade_strike_ros.model.environment import GustModel
 from blade_strike_ros.model.profiles import RotorSpeedProfile, standard_profile
@@ -161,7 +161,7 @@ def bench_envelope(config: str = "config/h46.yaml", budget_s: float = 600.0,
             screened = run_screened_envelope(full, setup, DEFAULT_BAND_M, stop=stop, workers=n_workers)
             screen_wall = time.perf_counter() - start
             same = bool(np.array_equal(screened.envelope.safe_matrix(), envelope.safe_matrix()))
-            level = screening_setup(setup).settings
+            level = screen_level(setup.settings.aero_model)[0]
             report[key] = {
                 "mode": key, "band_m": DEFAULT_BAND_M, "wall_time_s": round(screen_wall, 2),
                 "single_run_times": round(screen_wall / single_run_s, 1),

@@ -301,29 +301,32 @@ def run_cases_then(
         raise ConfigError(f"workers: expected an integer >= 2 for a pool, got {workers!r}", field="workers")
     from collections import deque
 
-    first = deque(("first", list(b)) for b in _batches(len(cases), workers))
-    follow: deque[tuple[str, list[EnvelopeCase]]] = deque()
+    first: deque[list[int]] = deque(list(b) for b in _batches(len(cases), workers))
+    follow: deque[list[EnvelopeCase]] = deque()
     executor = ProcessPoolExecutor(max_workers=workers)
-    pending: dict[Future, tuple[str, Any]] = {}
+    pending: dict[Future, tuple[list[int], list[EnvelopeCase]]] = {}  # (indices of ``cases`` | [], follow-ups)
     try:
         while first or follow or pending:
             while (follow or first) and len(pending) < workers + 1:
-                kind, items = follow.popleft() if follow else first.popleft()
-                batch = [cases[i] for i in items] if kind == "first" else items
-                pending[executor.submit(run_case_batch, batch)] = (kind, items)
+                if follow:  # follow-ups first
+                    later = follow.popleft()
+                    pending[executor.submit(run_case_batch, later)] = ([], later)
+                else:
+                    items = first.popleft()
+                    pending[executor.submit(run_case_batch, [cases[i] for i in items])] = (items, [])
             finished, _ = wait(set(pending), return_when=FIRST_COMPLETED)
             for future in finished:
-                kind, items = pending.pop(future)
+                items, later = pending.pop(future)
                 results = future.result()
-                if kind == "first":
+                if items:
                     for index, result in zip(items, results):
                         on_first(index, result)
                     more = list(then([cases[i] for i in items], results))
                     n = min(len(more), workers)
                     for k in range(n):  # spread over the workers
-                        follow.append(("then", more[k::n]))
+                        follow.append(more[k::n])
                 else:
-                    for case, result in zip(items, results):
+                    for case, result in zip(later, results):
                         on_then(case, result)
     except BaseException:
         executor.shutdown(wait=False, cancel_futures=True)

@@ -266,8 +266,8 @@ def run_screened_envelope(
 
     def within_band(results: Iterable[CaseResult]) -> list[EnvelopeCase]:
         """Full-model cases of the grid points of reduced ``results`` within the band (announced)."""
-        points = sorted({grid.index(r.speed_m_s, r.direction_rad) for r in results
-                         if needs_full(r, criterion, band)} - {None})
+        found = {grid.index(r.speed_m_s, r.direction_rad) for r in results if needs_full(r, criterion, band)}
+        points = sorted(ij for ij in found if ij is not None)
         if points and on_pass2 is not None:
             on_pass2(len(points))
         return [EnvelopeCase(setup, grid.speeds_m_s[i], grid.directions_rad[j]) for i, j in points]

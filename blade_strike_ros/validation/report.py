@@ -8,8 +8,10 @@ forms, ODE shooting, H-46 data), UH-60A (published blade: fan diagram against Bo
 2015; engage/disengage table), aerodynamics and environment (Wagner, Theodorsen, Kirchhoff,
 dynamic stall, eqs. 8-12), the transient simulator (convergence study against the
 physical-space reference, the paper's qualitative findings, Fig. 13 read two ways), the reduced
-member model of ensembles (:mod:`blade_strike_ros.validation.member_model`) and the root cause
-of the default's 2-ms step error (:mod:`blade_strike_ros.validation.step_error`).
+member model of ensembles (:mod:`blade_strike_ros.validation.member_model`), the root cause
+of the default's 2-ms step error (:mod:`blade_strike_ros.validation.step_error`) and the clearance
+trajectory of the screening levels of ``envelope --screen``
+(:mod:`blade_strike_ros.validation.screen_trajectory`).
 
 Every section sits between markers ``<!-- report:NAME:begin generated DATE model-revision N -->``
 and ``<!-- report:NAME:end -->``; ``--update`` reruns only the named sections and splices them in
@@ -44,7 +46,7 @@ qualitative findings and its few published values.
 
 #: The sections in report order.
 SECTION_ORDER: tuple[str, ...] = ("structure", "uh60a_fan", "uh60a_engagement", "aero", "convergence", "findings",
-                                  "roll_readings", "member_model", "step_error")
+                                  "roll_readings", "member_model", "step_error", "screen_trajectory")
 #: Names that stand for several sections (the ``--sections`` of earlier versions).
 SECTION_GROUPS: dict[str, tuple[str, ...]] = {"uh60a": ("uh60a_fan", "uh60a_engagement"),
                                               "transient": ("convergence", "findings", "roll_readings")}
@@ -124,9 +126,14 @@ def _builders(figures: Path, quick: bool) -> dict[str, Callable[[], str]]:
 
         return step_error_section()
 
+    def screen_trajectory() -> str:
+        from blade_strike_ros.validation.screen_trajectory import screen_trajectory_section
+
+        return screen_trajectory_section()
+
     return {"structure": structure, "uh60a_fan": uh60a_fan, "uh60a_engagement": uh60a_engagement, "aero": aero,
             "convergence": convergence, "findings": findings, "roll_readings": roll_readings,
-            "member_model": member_model, "step_error": step_error}
+            "member_model": member_model, "step_error": step_error, "screen_trajectory": screen_trajectory}
 
 
 def wrap(name: str, text: str, date: str, model_revision: int) -> str:

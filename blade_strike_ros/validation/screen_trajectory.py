@@ -21,15 +21,15 @@ sampled at every 10-ms profile sample, on:
 - the deterministic cases of the member-model study (run-ups and run-downs, linear and
   uniform gusts, droop-stop-rich cases; :data:`~blade_strike_ros.validation.member_model.CASES`).
 
-Levels: the shipped reduced member (8 modes @ 10/3 ms, 8 stations) and a cheaper candidate
+Levels: the reduced ensemble member (8 modes @ 10/3 ms, 8 stations) and a cheaper candidate
 (6 modes @ 5 ms, 8 stations). Bars, fixed before the comparison (:data:`BARS`):
 
 - stop soundness: ``e(t) <= 10 mm`` at every stop check of every case (so a band of at least
   the validated 10 mm, the screen's minimum, stops only unsafe cases);
-- a level other than the shipped member also needs what the shipped member was validated to
+- a level other than the reduced member also needs what that member was validated to
   on these cases: the whole run's minimum clearance and maximum downward tip deflection within
   10 mm of the full model's, and pass 1 with stops at least 1.3x cheaper in CPU than the
-  shipped member's (paired, one process).
+  reduced member's (paired, one process).
 
 The runs go through :meth:`~blade_strike_ros.model.simulator.BladeStrikeSimulator.run` chunk by
 chunk (a profile split at its samples is the same integration; checked: each case's chunked
@@ -131,12 +131,16 @@ def compare_trajectories(level: dict[str, Any], full: dict[str, Any], criterion_
     t_l = np.round(np.asarray(level["sample_s"]), 6)
     t_f = np.round(np.asarray(full["sample_s"]), 6)
     common, i_l, i_f = np.intersect1d(t_l, t_f, return_indices=True)
-    c_err = np.abs(np.asarray(level["clearance_m"])[i_l] - np.asarray(full["clearance_m"])[i_f])
+    c_full = np.asarray(full["clearance_m"])[i_f]
+    c_err = np.abs(np.asarray(level["clearance_m"])[i_l] - c_full)
+    worst = int(np.argmax(c_err)) if c_err.size else 0
     below = np.flatnonzero(~(m_l[:-1] > criterion_m - band_m))  # (no stop at the last check: the run is done)
     stop = float(level["check_s"][below[0]]) if below.size else None
     return {"running_min_error_m": float(np.max(np.abs(m_l - m_f))),
             "clearance_error_m": float(np.max(c_err)) if c_err.size else math.nan,
             "samples_compared": int(common.size),
+            "clearance_error_at_s": float(common[worst]) if c_err.size else math.nan,
+            "full_clearance_there_above_min_m": float(c_full[worst] - full["min_clearance_m"]) if c_err.size else math.nan,
             "final_error_m": abs(level["min_clearance_m"] - full["min_clearance_m"]),
             "tip_error_m": abs(level["max_downward_tip_deflection_m"] - full["max_downward_tip_deflection_m"]),
             "stops_at_s": stop, "unsound": bool(stop is not None and full["min_clearance_m"] > criterion_m)}
@@ -197,7 +201,7 @@ def study(band_m: float = 0.02, levels: tuple[MemberModel, ...] = (SHIPPED, CHEA
         rows.append(row)
     study_cpu = time.process_time() - start
     cpu = pass1_cpu(rotor, levels, band_m)
-    shipped = label(levels[0])
+    shipped = label(levels[0])  # (the reference: the reduced ensemble member)
     verdicts: dict[str, Any] = {}
     for lv in levels:
         name = label(lv)
@@ -212,6 +216,15 @@ def study(band_m: float = 0.02, levels: tuple[MemberModel, ...] = (SHIPPED, CHEA
             "clearance_error_max_m": max(e["clearance_error_m"] for e in errs),
             "clearance_error_p99_m": float(np.percentile([e["clearance_error_m"] for e in errs], 99)),
             "final_error_max_m": final, "stops": sum(1 for e in errs if e["stops_at_s"] is not None),
+            "clearance_error_over_5cm": sum(1 for e in errs if e["clearance_error_m"] > 0.05),
+            "clearance_error_over_5cm_safe_times_s": [
+                round(e["clearance_error_at_s"], 2) for r, e in zip(rows, errs)
+                if e["clearance_error_m"] > 0.05 and r["full_min_clearance_m"] > criterion],
+            "clearance_error_over_5cm_safe_min_above_min_m": min(
+                [e["full_clearance_there_above_min_m"] for r, e in zip(rows, errs)
+                 if e["clearance_error_m"] > 0.05 and r["full_min_clearance_m"] > criterion] or [math.nan]),
+            "clearance_error_over_5cm_unsafe": sum(1 for r, e in zip(rows, errs) if e["clearance_error_m"] > 0.05
+                                                   and not r["full_min_clearance_m"] > criterion),
             "unsound_stops": sum(1 for e in errs if e["unsound"]),
             "median_stop_s": float(np.median([e["stops_at_s"] for e in errs if e["stops_at_s"] is not None] or [math.nan])),
             "pass1_cpu_s": cpu[name], "speed_up_vs_shipped": speed_up, "stop_bar_passed": stop_ok, "passes": ok}
@@ -238,34 +251,48 @@ def section_markdown(data: dict[str, Any]) -> str:
              f"profile sample, on {data['cases']} cases (the 264 baseline-envelope cases and the "
              "deterministic cases of the member-model study). Bars fixed before the comparison: running-minimum "
              f"error <= {b['running_min_m'] * mm:g} mm at every check of every case; a level other than the "
-             f"shipped member also whole-run minimum clearance and maximum tip deflection within "
+             f"reduced member also whole-run minimum clearance and maximum tip deflection within "
              f"{b['final_m'] * mm:g} mm and pass 1 >= {b['min_speed_up']:g}x cheaper (CPU, with stops, "
              f"band {data['band_m'] * mm:g} mm).", "",
              "| level | running-min error max [mm] | clearance error max / p99 of cases [mm] | whole-run max "
-             "[mm] | cases stopped (median time) | unsound stops | pass-1 CPU [s] | vs shipped | passes |",
+             "[mm] | cases stopped (median time) | unsound stops | pass-1 CPU [s] | vs reduced member | passes |",
              "|---|---|---|---|---|---|---|---|---|"]
     for name in data["levels"]:
         v = data["verdicts"][name]
-        lines.append(f"| {name}{' (shipped)' if name == data['shipped'] else ''} | "
+        role = (" (reduced ensemble member, pass 1 in session 10)" if name == data["shipped"] else
+                " (candidate; the `--screen` level if it passes)")
+        lines.append(f"| {name}{role} | "
                      f"{v['running_min_error_max_m'] * mm:.2f} | {v['clearance_error_max_m'] * mm:.1f} / "
                      f"{v['clearance_error_p99_m'] * mm:.1f} | {v['final_error_max_m'] * mm:.2f} | "
                      f"{v['stops']} ({v['median_stop_s']:.2f} s) | {v['unsound_stops']} | {v['pass1_cpu_s']:.2f} | "
                      f"{v['speed_up_vs_shipped']:.2f}x | {'yes' if v['passes'] else 'no'} |")
-    worst = {}
+    worst: dict[str, dict[str, Any]] = {}
     for name in data["levels"]:
-        r = max(data["rows"], key=lambda r, n=name: r[n]["running_min_error_m"])
-        worst[name] = r
+        for r in data["rows"]:
+            if name not in worst or r[name]["running_min_error_m"] > worst[name][name]["running_min_error_m"]:
+                worst[name] = r
     lines += ["", "Largest running-minimum error per level: " + "; ".join(
         f"{name}: {worst[name]['case']} ({worst[name][name]['running_min_error_m'] * mm:.2f} mm, full-model minimum "
         f"{worst[name]['full_min_clearance_m']:.3f} m)" for name in data["levels"]) + ".",
         "",
-        "- The instantaneous clearance differs more than the running minimum: between the minima the "
-        "level's blade motion drifts a little in phase and amplitude; what the stop uses, the running "
-        "minimum, is what the bar is on.",
+        "- The instantaneous clearance is NOT pointwise close: " + "; ".join(
+            f"{name}: {data['verdicts'][name]['clearance_error_over_5cm']} cases differ by more than 5 cm at some "
+            f"sample, {data['verdicts'][name]['clearance_error_over_5cm_unsafe']} of them unsafe on the full model"
+            for name in data["levels"]) + ". In the safe ones the largest difference lies at " + "; ".join(
+            f"{_span(data['verdicts'][name]['clearance_error_over_5cm_safe_times_s'])} ({name}), where the full "
+            f"model's clearance is at least {data['verdicts'][name]['clearance_error_over_5cm_safe_min_above_min_m']:.2f} m "
+            "above the case's minimum" for name in data["levels"]
+            if data["verdicts"][name]["clearance_error_over_5cm_safe_times_s"]) + "; in the strike cases in the blades' "
+        "bouncing on the stops: events a step apart shift the motion briefly. What the stop uses, the running "
+        "minimum, stays close, and the bar is on it; a rule on the instantaneous clearance would not be sound.",
         f"- The chunked runs equal the one-piece runs: largest difference of the whole-run minimum "
         f"{data['chunked_vs_whole_max_m']:.1e} m.",
         f"- Study CPU (trajectories): {data['study_cpu_s']:.0f} s on one core.", "", END]
     return "\n".join(lines) + "\n"
+
+
+def _span(times: list[float]) -> str:
+    return f"{min(times):.2f}-{max(times):.2f} s" if times else "-"
 
 
 def screen_trajectory_section(data: dict[str, Any] | None = None) -> str:
