@@ -250,9 +250,9 @@ def load_batch_kernels(setup: Any) -> float:
 
     A worker forked after this call inherits them (the local process pool on Linux), so each
     worker does not load the lock-step kernel (:func:`~blade_strike_ros.model.batched_kernels.advance_group`)
-    from the numba cache again on its first batch (measured ~0.2-0.4 s a worker). Runs one case
-    of ``setup`` over the first interval of its profile, with the full model's settings; 0
-    on the numpy path.
+    from the numba cache again on its first batch (measured ~0.2-0.4 s a worker). Runs a batch of
+    two steady cases of ``setup`` over the first interval of its profile (on the numpy path: one
+    interval of numpy steps, nothing to load).
     """
     from blade_strike_ros.model.profiles import RotorSpeedProfile
 
@@ -285,8 +285,8 @@ def run_cases_then(
 ) -> None:
     """Run ``cases`` and the follow-up cases they call for on ONE local process pool.
 
-    After each batch of ``cases`` (:func:`_batches`) finishes, ``then(its cases, their results)`` returns the
-    cases to run next (e.g. pass 2 of a screened envelope); they go to the pool ahead of the
+    After each batch of ``cases`` (:func:`_batches`) finishes, ``then(its cases, their results)``
+    returns the cases to run next (e.g. pass 2 of a screened envelope); they go to the pool ahead of the
     batches of ``cases`` not yet submitted, split over the workers, so no second pool starts and
     no worker waits for a second pass to begin. At most ``workers + 1`` batches are in the pool
     at a time. ``on_first(index, result)`` and ``on_then(case, result)`` are called in this
