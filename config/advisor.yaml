@@ -26,6 +26,7 @@ advisor:
     lookahead_in_process: true         # read-only; look-ahead in a worker process (else a thread)
     lookahead_mode: ensemble           # ensemble | mean-wind | single-sample (held last samples, no history)
     ensemble_members: 8                # members N of the ensemble look-ahead, member 0 = mean wind [2, 256]
+    lookahead_member_model: auto       # read-only; members' model: auto (the validated reduced member where it applies, else full) | full | reduced (docs/validation.md)
     ensemble_parameter_draws: point    # point (mean, sigma about the estimates, T held) | posterior (mean, sigma, T per axis from the window's posterior; docs/skill.md)
     ensemble_member_sampling: antithetic  # independent | antithetic (pairs of members with mirrored gusts and mean/sigma offsets, mean offsets stratified; docs/skill.md)
     ensemble_member_start: stationary  # stationary (a fresh stationary draw) | present (each member's gusts continue from the newest wind sample; docs/skill.md: measured, not shipped)

@@ -31,7 +31,7 @@ from tools.advisor_process import child_environment, stop_advisor
 
 
 def bench_node(duration_s: float = 44.0, rotor_start_s: float = 34.0,
-               startup_timeout_s: float = 90.0) -> dict[str, Any]:
+               startup_timeout_s: float = 90.0, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     """Run the node benchmark and return its numbers.
 
     Parameters
@@ -43,6 +43,9 @@ def bench_node(duration_s: float = 44.0, rotor_start_s: float = 34.0,
         the rotor is stopped, so the look-aheads are whole engagements.
     startup_timeout_s
         How long to wait for the advisor to come up [s].
+    overrides
+        Parameters that replace those of ``config/advisor.yaml`` (e.g. ``{"lookahead_member_model":
+        "full"}`` for a paired comparison); ``None``: the shipped file as it is.
 
     Returns
     -------
@@ -66,6 +69,16 @@ def bench_node(duration_s: float = 44.0, rotor_start_s: float = 34.0,
 
     params_file = resolve_resource("config/advisor.yaml")
     params = load_params_file(params_file)
+    tmp_dir = None
+    if overrides:
+        import tempfile
+
+        import yaml
+
+        params = {**params, **overrides}
+        tmp_dir = tempfile.TemporaryDirectory(prefix="bench_node_")
+        params_file = Path(tmp_dir.name) / "advisor.yaml"
+        params_file.write_text(yaml.safe_dump({"advisor": {"ros__parameters": params}}))
     omega0 = load_rotor_config(params.get("rotor_file", "config/h46.yaml")).nominal_rotor_speed_rad_s
     advisor = subprocess.Popen(
         [sys.executable, "-m", "blade_strike_ros.ros.advisor_node", "--ros-args",
@@ -134,6 +147,8 @@ def bench_node(duration_s: float = 44.0, rotor_start_s: float = 34.0,
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=context)
+        if tmp_dir is not None:
+            tmp_dir.cleanup()
 
     def num(key: str, scale: float = 1.0) -> float | None:
         try:
@@ -160,7 +175,7 @@ def bench_node(duration_s: float = 44.0, rotor_start_s: float = 34.0,
         "settings": {k: params.get(k) for k in ("dt_s", "n_modes", "aero_model",
                                                  "update_rate_hz", "publish_rate_hz",
                                                  "lookahead_period_s", "ensemble_members",
-                                                 "min_history_s")},
+                                                 "lookahead_member_model", "min_history_s")},
         "latency_definition": "input header.stamp to publication of the first tip_clearance "
                               "computed from it (includes DDS transport and timer waits)",
     }

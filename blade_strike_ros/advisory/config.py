@@ -21,6 +21,7 @@ from blade_strike_ros.advisory.tail import MEMBER_SAMPLING, TAIL_METHODS
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.aero import AERO_MODELS  # re-exported
 from blade_strike_ros.model.environment import GUST_MODELS  # re-exported
+from blade_strike_ros.model.member_models import MEMBER_MODEL_CHOICES
 
 #: Values of the ``gust_model`` parameter: the ship file's airwake, or one model for every wind.
 GUST_CHOICES: tuple[str, ...] = ("ship", *GUST_MODELS)
@@ -135,6 +136,12 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
                   "needed)", choices=LOOKAHEAD_MODES),
     ParameterSpec("ensemble_members", "integer", 8,
                   "members N of the ensemble look-ahead (member 0 = the mean wind)", 2, 256),
+    ParameterSpec("lookahead_member_model", "string", "auto",
+                  "discretisation of the ensemble look-ahead's members: full = the live model's "
+                  "(12 modes, 2 ms, 16 stations); reduced = the validated reduced member "
+                  "(model/member_models.py; refused where it is not validated); auto = reduced "
+                  "where it is validated, else full (docs/validation.md, 'Reduced member in "
+                  "the look-ahead')", choices=MEMBER_MODEL_CHOICES, read_only=True),
     ParameterSpec("ensemble_parameter_draws", "string", "point",
                   "what each random member draws its wind's mean, sigma and time scale from: "
                   "point = normal about the window's estimates with their standard errors (T "
@@ -294,6 +301,7 @@ class AdvisorConfig:
     lookahead_in_process: bool = True
     lookahead_mode: str = "ensemble"
     ensemble_members: int = 8
+    lookahead_member_model: str = "auto"
     ensemble_parameter_draws: str = "point"
     ensemble_member_sampling: str = "antithetic"
     ensemble_member_start: str = "stationary"

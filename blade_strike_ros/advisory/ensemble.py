@@ -579,6 +579,7 @@ def run_ensemble(model: Any, phase: RotorPhase, inputs: ModelInputs,
         branch_clearances_m=branch_sets if branch_sets is not None else (),
         split_time_s=split, branch_strike_fraction=float(np.mean(shares)) if shares else 0.0,
         member_sampling=request.member_sampling,
+        member_model=str(getattr(model, "member_model_for", lambda _phase: "full")(phase)),
     )
     return Prediction(q, closest.time_of_min_s, q <= 0.0, mean_pred.horizon_s,
                       ensemble=summary)

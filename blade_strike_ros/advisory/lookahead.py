@@ -191,6 +191,9 @@ class EnsembleSummary:
     member_sampling
         How the random members were drawn: ``independent`` or ``antithetic`` pairs (members
         1, 2 / 3, 4 / ...; ``ensemble_member_sampling``).
+    member_model
+        The members' discretisation: ``full`` (the live model's) or ``reduced``
+        (``lookahead_member_model``; :mod:`blade_strike_ros.model.member_models`).
     """
 
     members: int
@@ -215,6 +218,7 @@ class EnsembleSummary:
     split_time_s: float | None = None
     branch_strike_fraction: float = 0.0
     member_sampling: str = "independent"
+    member_model: str = "full"
 
 
 class AdvisorModel(Protocol):

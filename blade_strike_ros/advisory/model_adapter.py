@@ -55,6 +55,9 @@ class SimulatorModel:
             self.sim = self._template(self.gust_for(None)).copy()
             self.sim.reset_static()
             self.sim.warm_up()  # kernels loaded now, not on the node's first update tick
+            # the members' model now: a refused choice (reduced where it is not validated)
+            # fails at start-up naming the parameter, not at the first look-ahead
+            self._member_template(self.gust_for(None))
 
     # ----------------------------------------------------------------- deck environment
     def gust_for(self, wod: Any | None) -> Any:
@@ -85,6 +88,70 @@ class SimulatorModel:
             sim.reset_static()
             self._templates[gust] = sim
         return sim
+
+    def _member_template(self, gust: Any) -> Any | None:
+        """The un-advanced simulator of the look-ahead's members for ``gust`` (``None``: the
+        full model's, :meth:`_template`), by ``lookahead_member_model``
+        (:func:`blade_strike_ros.model.member_models.member_simulator`).
+
+        Raises
+        ------
+        ConfigError
+            ``reduced`` where the reduced member is not validated (names the parameter).
+        """
+        from blade_strike_ros.errors import ConfigError
+        from blade_strike_ros.model.member_models import member_simulator, not_validated_because
+
+        choice = self.config.lookahead_member_model
+        if choice == "full":
+            return None
+        key = ("members", gust)
+        if key not in self._templates:
+            full = self._template(gust)
+            why = not_validated_because(full.settings)
+            if why is not None and choice == "reduced":
+                raise ConfigError(f"lookahead_member_model: 'reduced' is not validated for {why}; "
+                                  "use 'full' or 'auto'", field="lookahead_member_model")
+            try:
+                sim, used = member_simulator(full, choice)
+            except ConfigError as exc:
+                raise ConfigError(f"lookahead_member_model: 'reduced': {exc}",
+                                  field="lookahead_member_model") from None
+            self._templates[key] = sim if used == "reduced" else None
+        return self._templates[key]
+
+    def member_model_for(self, phase: RotorPhase) -> str:
+        """The members' model a look-ahead of ``phase`` runs now: ``"reduced"`` or ``"full"``.
+
+        ``lookahead_member_model`` ``full``: always the full model. ``reduced`` / ``auto``: the
+        reduced member (where it is validated, :meth:`_member_template`), from rest for a stopped
+        rotor and from the live state mapped onto its modes otherwise
+        (:func:`~blade_strike_ros.model.member_models.map_state`; docs/validation.md, "Reduced
+        member in the look-ahead").
+        """
+        del phase  # every phase: the live-state map is validated (docs/validation.md)
+        return "full" if self._member_template(self.sim.settings.gust) is None else "reduced"
+
+    def members_start(self, phase: RotorPhase, inputs: ModelInputs) -> tuple[Any, Any, str]:
+        """The simulator the ensemble's members start from, the simulator inputs, and its model.
+
+        :meth:`lookahead_start` for the full model; for the reduced member a copy of its
+        template at the static state (rotor stopped: the same convention) or holding the live
+        state mapped onto its modes.
+        """
+        from blade_strike_ros.model.member_models import map_state
+
+        rotor_inputs = self._rotor_inputs(inputs)  # first: it may switch self.sim to another gust
+        template = self._member_template(self.sim.settings.gust)
+        if template is None or self.member_model_for(phase) == "full":
+            start, _ = self.lookahead_start(phase, inputs)
+            return start, rotor_inputs, "full"
+        start = template.copy()
+        if phase is RotorPhase.STOPPED:
+            start.reset_static()
+        else:
+            start.state = map_state(self.sim.state, self.sim.system, start.system)
+        return start, rotor_inputs, "reduced"
 
     def _use_gust(self, gust: Any) -> None:
         """Switch the live simulator to ``gust`` (blade state, time and statistics carried over)."""
@@ -255,7 +322,7 @@ class SimulatorModel:
         from blade_strike_ros.model.ensemble import run_branched, run_members
 
         profile = self.remaining_profile(phase, inputs)
-        start, rotor_inputs = self.lookahead_start(phase, inputs)
+        start, rotor_inputs, _ = self.members_start(phase, inputs)
         member_winds = [rotor_inputs.wind if w is None else self.hub_wind_history(w) for w in winds]
         held = (rotor_inputs.roll_rad, rotor_inputs.roll_rate_rad_s)
         member_rolls = [held if r is None else r for r in rolls]

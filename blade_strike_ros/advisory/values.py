@@ -45,6 +45,7 @@ def ensemble_values(ens: EnsembleSummary | None, needs_history: bool) -> dict[st
         "ensemble_lowest_min_clearance_m": fmt(ens.lowest_clearance_m),
         "max_risk": fmt(ens.max_risk),
         "roll_phase_spread": ens.roll_phase_spread,
+        "ensemble_member_model": ens.member_model,
         # disengagement members split before Omega_DS: the mean share of their branches at contact
         "droop_branch_contact_share": ("none" if ens.split_time_s is None
                                        else fmt(ens.branch_strike_fraction)),

@@ -25,12 +25,19 @@ shipped rotor and the default model options only (modal swapping, 12 modes, auto
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from blade_strike_ros.errors import ConfigError
-from blade_strike_ros.model.dynamics import SimulationSettings
-from blade_strike_ros.model.simulator import BladeStrikeSimulator
+from blade_strike_ros.model.dynamics import ModalSystem, SimulationSettings, SimulatorState
+
+if TYPE_CHECKING:  # the simulator (and numba) is imported only where a member is built
+    from blade_strike_ros.model.simulator import BladeStrikeSimulator
 
 #: ``--member-model`` choices: ``auto`` = the reduced member where it is validated, else full.
 MEMBER_MODEL_CHOICES: tuple[str, ...] = ("auto", "full", "reduced")
@@ -125,6 +132,8 @@ def member_simulator(simulator: BladeStrikeSimulator, choice: str) -> tuple[Blad
     rotor: where it does not, ``auto`` keeps the full model and ``reduced`` raises the
     simulator's :class:`ConfigError`.
     """
+    from blade_strike_ros.model.simulator import BladeStrikeSimulator
+
     settings, used = member_settings(simulator.settings, choice)
     if used == "full":
         return simulator, used
@@ -141,3 +150,79 @@ def describe(simulator: BladeStrikeSimulator, used: str) -> dict[str, object]:
     return {"name": used, "n_modes": simulator.settings.n_modes, "dt_s": simulator.dt_s,
             "aero_stations": simulator.settings.aero_stations,
             "validation": "docs/validation.md, section Reduced member model" if used == "reduced" else None}
+
+
+#: Largest departure of the nested-basis check [-]: the reduced mode set must be (to rounding)
+#: the leading columns of the full one (:func:`basis_maps`).
+NESTED_TOLERANCE = 1e-9
+
+
+def basis_maps(source: ModalSystem, target: ModalSystem) -> tuple[np.ndarray, np.ndarray]:
+    """M-orthogonal maps of every mode set from ``source``'s modes to ``target``'s.
+
+    ``eta_t = T[b] eta_s + c[b]`` with ``T[b] = Phi_t^T M Phi_s`` and ``c[b] = Phi_t^T M
+    (q_offset_s - q_offset_t)`` (the projection of eq. 16 between two discretisations of the
+    same blade; ``Phi_t`` mass-normalised): the target state whose displacement is closest to
+    the source's in the kinetic-energy norm. Both systems are built by
+    :class:`~blade_strike_ros.model.dynamics.ModalSystem` from the same structure and reference
+    speed, so the reduced member's mode sets are the leading columns of the full ones and the
+    map keeps the leading modal coordinates and drops the rest (checked here).
+
+    Raises
+    ------
+    ConfigError
+        When the two systems are not of the same rotor and method with the same mode sets, or
+        the target's modes are not the leading modes of the source's (not nested).
+    """
+    if source.rotor is not target.rotor or source.settings.method != target.settings.method:
+        raise ConfigError("state map: the two modal systems are of different rotors or methods")
+    if len(source.bases) != len(target.bases) or not (source.modal and target.modal):
+        raise ConfigError("state map: the two modal systems have different mode sets")
+    m = source.structure.mass
+    k_t, k_s = target.n_modes, source.n_modes
+    t = np.zeros((len(source.bases), k_t, k_s))
+    c = np.zeros((len(source.bases), k_t))
+    for b, (src, dst) in enumerate(zip(source.bases, target.bases)):
+        t[b] = np.linalg.solve(dst.mass, dst.shapes.T @ m @ src.shapes)
+        c[b] = np.linalg.solve(dst.mass, dst.shapes.T @ m @ (src.offset - dst.offset))
+        nested = float(np.max(np.abs(np.abs(t[b]) - np.eye(k_t, k_s)))) if k_t <= k_s else math.inf
+        if not nested <= NESTED_TOLERANCE or np.max(np.abs(c[b])) > NESTED_TOLERANCE:
+            raise ConfigError(f"state map: mode set {b} of the target is not the leading "
+                              f"{k_t} modes of the source's {k_s} (departure {nested:.3g})")
+    return t, c
+
+
+def map_state(state: SimulatorState, source: ModalSystem, target: ModalSystem) -> SimulatorState:
+    """The live state of ``source`` (the full model) as a state of ``target`` (the reduced member).
+
+    Modal coordinates and rates by :func:`basis_maps` (the leading modes kept, the higher ones
+    dropped: their part of the displacement and velocity is lost, see
+    :func:`dropped_tip_deflection_m`); every other field (time, rotor speed, azimuth, mode set
+    of each blade, stops, counters, run statistics) copied. The aerodynamic state is copied
+    where the station sets agree; a quasi-steady section model has none (a fresh one for the
+    target's stations); a model with a state on other stations is refused.
+
+    Raises
+    ------
+    ConfigError
+        Not nested (:func:`basis_maps`), or an aerodynamic state on other stations.
+    """
+    t, c = basis_maps(source, target)
+    out = copy.deepcopy(state)
+    basis = np.asarray(state.basis, dtype=int)
+    out.eta = np.einsum("bij,bj->bi", t[basis], state.eta) + c[basis]
+    out.eta_dot = np.einsum("bij,bj->bi", t[basis], state.eta_dot)
+    same_stations = np.array_equal(source.station_r, target.station_r)
+    if not same_stations:
+        if source.settings.aero_model == "leishman-beddoes":
+            raise ConfigError("state map: a Leishman-Beddoes state cannot move to other aerodynamic "
+                              f"stations ({source.station_r.size} -> {target.station_r.size})")
+        out.aero_state = target.aero.initial_state((target.n_blades, target.station_r.size))  # type: ignore[attr-defined]
+    return out
+
+
+def dropped_tip_deflection_m(state: SimulatorState, source: ModalSystem, target: ModalSystem) -> np.ndarray:
+    """Per blade, the tip flap displacement [m] that :func:`map_state` drops (source minus mapped)."""
+    mapped = map_state(state, source, target)
+    return (source.tip_deflection_up(state.eta, state.basis)
+            - target.tip_deflection_up(mapped.eta, mapped.basis))

@@ -8,7 +8,8 @@ forms, ODE shooting, H-46 data), UH-60A (published blade: fan diagram against Bo
 2015; engage/disengage table), aerodynamics and environment (Wagner, Theodorsen, Kirchhoff,
 dynamic stall, eqs. 8-12), the transient simulator (convergence study against the
 physical-space reference, the paper's qualitative findings, Fig. 13 read two ways), the reduced
-member model of ensembles (:mod:`blade_strike_ros.validation.member_model`) and the root cause
+member model of ensembles (:mod:`blade_strike_ros.validation.member_model`), that member in the
+advisor's look-ahead (:mod:`blade_strike_ros.validation.member_lookahead`) and the root cause
 of the default's 2-ms step error (:mod:`blade_strike_ros.validation.step_error`).
 
 Every section sits between markers ``<!-- report:NAME:begin generated DATE model-revision N -->``
@@ -44,7 +45,7 @@ qualitative findings and its few published values.
 
 #: The sections in report order.
 SECTION_ORDER: tuple[str, ...] = ("structure", "uh60a_fan", "uh60a_engagement", "aero", "convergence", "findings",
-                                  "roll_readings", "member_model", "step_error")
+                                  "roll_readings", "member_model", "member_lookahead", "step_error")
 #: Names that stand for several sections (the ``--sections`` of earlier versions).
 SECTION_GROUPS: dict[str, tuple[str, ...]] = {"uh60a": ("uh60a_fan", "uh60a_engagement"),
                                               "transient": ("convergence", "findings", "roll_readings")}
@@ -119,6 +120,11 @@ def _builders(figures: Path, quick: bool) -> dict[str, Callable[[], str]]:
 
         return member_model_section(figures)
 
+    def member_lookahead() -> str:
+        from blade_strike_ros.validation.member_lookahead import member_lookahead_section
+
+        return member_lookahead_section()
+
     def step_error() -> str:
         from blade_strike_ros.validation.step_error import step_error_section
 
@@ -126,7 +132,7 @@ def _builders(figures: Path, quick: bool) -> dict[str, Callable[[], str]]:
 
     return {"structure": structure, "uh60a_fan": uh60a_fan, "uh60a_engagement": uh60a_engagement, "aero": aero,
             "convergence": convergence, "findings": findings, "roll_readings": roll_readings,
-            "member_model": member_model, "step_error": step_error}
+            "member_model": member_model, "member_lookahead": member_lookahead, "step_error": step_error}
 
 
 def wrap(name: str, text: str, date: str, model_revision: int) -> str:

@@ -225,20 +225,27 @@ RUN_DOWN_FIELDS = ("droop_extension_branches", "droop_extension_branch_lead_s")
 #: advisor bit for bit: left out of the fingerprint at that value, so the stored studies stay
 #: valid (``ensemble_member_start: stationary``, session 9: the shipped 216 cases rerun with
 #: it equal session 8's members, branches and truths exactly).
-LEGACY_DEFAULTS: dict[str, Any] = {"ensemble_member_start": "stationary"}
+LEGACY_DEFAULTS: dict[str, Any] = {"ensemble_member_start": "stationary", "lookahead_member_model": "full"}
+#: The members' models whose stored studies the report shows (a study computed on full members
+#: before session 11's reduced look-ahead member keeps its meaning: members within 1 cm,
+#: docs/validation.md "Reduced member in the look-ahead").
+STUDY_MEMBER_MODELS = ("auto", "full")
 
 
 def fingerprint(members: int | None = None, kind: str = "disengage", seed: int | None = None,
-                history_s: float = HISTORY_S) -> str:
+                history_s: float = HISTORY_S, member_model: str | None = None) -> str:
     """Settings the cached results depend on (advisor config, case constants, study version).
 
     The rotor and ship files are not in it: their hash is stored with every case
     (:func:`files_sha`) and the report names any case computed with other files than the
     current ones (rerun with ``--fresh`` after a physics change). The settings of the
     droop-stop branches (:data:`RUN_DOWN_FIELDS`) count only for a disengagement with
-    branches (``droop_extension_branches`` > 1).
+    branches (``droop_extension_branches`` > 1). ``member_model``: another
+    ``lookahead_member_model`` than the shipped one (a stored study's).
     """
     config = _config(members, seed)
+    if member_model is not None:
+        config = config.with_values({"lookahead_member_model": member_model})
     split = kind != "engage" and config.droop_extension_branches > 1
     skip = DECISION_FIELDS + (() if split else RUN_DOWN_FIELDS)
     cfg = {k: v for k, v in asdict(config).items()
@@ -407,6 +414,7 @@ def run_case(case: SkillCase, members: int | None = None, seed: int | None = Non
                                        if ens is not None else []),
         "branch_split_time_s": ens.split_time_s if ens is not None else None,
         "member_sampling": ens.member_sampling if ens is not None else cfg.ensemble_member_sampling,
+        "member_model": ens.member_model if ens is not None else None,
         "droop_stop_speed_rad_s": model.droop_stop_speed_rad_s,
         "mean_wind_clearance_m": mean_c, "mean_wind_advice": mean_adv.level.word,
         "single_clearance_m": single.min_clearance_m, "single_advice": single_adv.level.word,
@@ -960,7 +968,8 @@ def _member_law_lines(cfg: Any) -> list[str]:
     """Session 9's diagnosis of the members' lower tail (:func:`member_laws`, stored in
     :data:`MEMBER_LAW_CACHE`) and what was tried on it (the stored variant runs).
     """
-    rows = [r for r in _load_rows(MEMBER_LAW_CACHE) if r.get("fingerprint") == fingerprint()]
+    fps = {fingerprint(member_model=m) for m in STUDY_MEMBER_MODELS}
+    rows = [r for r in _load_rows(MEMBER_LAW_CACHE) if r.get("fingerprint") in fps]
     if not rows:
         return []
     m = len(rows[0]["E"])
@@ -1051,8 +1060,8 @@ def _history_length_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
     """The goal band with more history before the rotor start (the stored studies)."""
     studies = []
     for hist, path in HISTORY_STUDIES:
-        fp = _fingerprints(history_s=hist)
-        data = [r for r in _load_rows(path) if r.get("fingerprint") == fp.get(r["kind"])]
+        fps = _study_fingerprints(history_s=hist)
+        data = [r for r in _load_rows(path) if r.get("fingerprint") in fps.get(r["kind"], set())]
         if len(data) == 36:
             studies.append((hist, path, data))
     if not studies:
@@ -1082,6 +1091,90 @@ def _history_length_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
             "(120 s) reaches 90 % is not measured. The skill score itself keeps the worst case, "
             "a verdict at `min_history_s` (20 s) of inputs.", ""]
     return out
+
+
+#: Risk levels of the withholding study (``max_risk`` = ``decision_quantile``, re-decided from the
+#: stored members; the shipped level first).
+RISK_LEVELS = (0.1, 0.125, 0.15, 0.2)
+
+
+def withheld_reasons(rows: list[dict[str, Any]]) -> dict[str, int]:
+    """Why the goal band's cases were not advised GO or CAUTION: the rule that decided each.
+
+    ``P > max_risk`` (the Student-t tail; with ``decision_quantile`` = ``max_risk`` it is the same
+    test as the quantile below the criterion), ``quantile < criterion`` (P within max_risk),
+    ``history`` (a STALE for too little history or a cut ensemble), or ``other``.
+    """
+    out = {"P > max_risk": 0, "quantile < criterion": 0, "history": 0, "other": 0}
+    for r in rows:
+        if r["advice"] in ("GO", "CAUTION"):
+            continue
+        reason = str(r.get("advice_reason", ""))
+        if r["advice"] == "NO-GO" and "max_risk" in reason:
+            out["P > max_risk"] += 1
+        elif r["advice"] == "NO-GO":
+            out["quantile < criterion"] += 1
+        elif "history" in reason or "statistics" in reason or "members within" in reason:
+            out["history"] += 1
+        else:
+            out["other"] += 1
+    return out
+
+
+def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
+    """What withholds the advice in the goal band, and what the stored members say would raise it."""
+    band = [r for r in _with_rule(rows, cfg) if goal_band_row(r)]
+    if not band:
+        return []
+    why = withheld_reasons(band)
+    members = [r for r in band if r["advice"] not in ("GO", "CAUTION") and r.get("member_clearances_m")]
+    far = sum(1 for r in members if min(r["member_clearances_m"][1:] or [math.inf]) < r["criterion_m"])
+    contact = sum(1 for r in members if min(r["member_clearances_m"][1:] or [math.inf]) <= 0.0
+                  or any(x <= 0.0 for b in (r.get("member_branch_clearances_m") or []) for x in b))
+    out = ["## What withholds the advice in the goal band (session 11)", "",
+           f"Of the {len(band)} goal-band cases (15 % turbulence, >= 10 kn below the steady limit; all truly "
+           f"above the criterion + margin: {sum(not _is_below(r) for r in band)}), "
+           f"{sum(r['advice'] in ('GO', 'CAUTION') for r in band)} are advised GO or CAUTION; the others by "
+           "rule: " + ", ".join(f"{k} {v}" for k, v in why.items()) + ". With the shipped `decision_quantile` "
+           "= `max_risk` (0.1) the two ensemble tests are one (the Student-t's P(below criterion) exceeds 0.1 "
+           "exactly when its 10 % quantile is below the criterion), so raising `max_risk` alone frees nothing. "
+           f"In {far} of the {len(members)} withheld cases some random member is below the criterion, in "
+           f"{contact} a member or branch run reaches contact: one far member of 7 widens the Student-t and "
+           "lifts the contact guard ((k + 1/2) / (N + 1) = 0.167 for one member at contact). Not the history "
+           "rule (the verdict is read after `min_history_s`), not the ensemble size (6 members in the size "
+           "study and session 7's 12 members do not raise it), but the spread of the members drawn from a 20-s window's estimates (the session-9 "
+           "diagnosis above). Re-decided from the stored members, the risk level against the history:", "",
+           "| history | risk level (`max_risk` = `decision_quantile`) | missed alarms (all cases of the run) "
+           "| GO/CAUTION in the goal band | safe cases advised GO |", "|---|---|---|---|---|"]
+    runs = [(HISTORY_S, rows)]
+    for hist, path in HISTORY_STUDIES:
+        fps = _study_fingerprints(history_s=hist)
+        data = [r for r in _load_rows(path) if r.get("fingerprint") in fps.get(r["kind"], set())]
+        if len(data) == 36:
+            runs.append((hist, data))
+    for hist, data in runs:
+        for level in RISK_LEVELS:
+            dec = _with_rule(data, cfg.with_values({"max_risk": level, "decision_quantile": level}))
+            b = [r for r in dec if goal_band_row(r)]
+            safe = [r for r in dec if r["truth_min_clearance_m"] >= r["criterion_m"] + r["margin_m"]]
+            missed = sum(1 for r in dec if r["advice"] in ("GO", "CAUTION") and _is_below(r))
+            avail = sum(r["advice"] in ("GO", "CAUTION") for r in b)
+            out.append(f"| {hist:g} s{' (goal band only)' if len(data) == 36 else ''} | {level:g}"
+                       f"{' (shipped)' if level == cfg.max_risk else ''} | {missed} of {len(dec)} | {avail}/{len(b)} = "
+                       f"{100 * avail / max(len(b), 1):.0f} % | {sum(r['advice'] == 'GO' for r in safe)}/{len(safe)} |")
+    out += ["", "One draw each (the goal-band count moves by about +-3 of 36 from draw to draw), so nothing here "
+            "changes a default: a higher risk level is a policy, not a fix (it accepts more cases that go below "
+            "the criterion, and at 0.2 the 20-s run has a missed alarm), and the history is the lever that "
+            "keeps the risk level (its 60-s run is the goal band only, its missed alarms are not checked on "
+            "the other 180 cases). Raising availability without any missed alarm needs sharper statistics "
+            "from the same 20 s (the estimates' spread, above all the time scale's), or more history before a GO.",
+            ""]
+    return out
+
+
+def goal_band_row(r: dict[str, Any]) -> bool:
+    """:func:`goal_band` of a stored row."""
+    return abs(float(r["intensity"]) - 0.15) < 1e-9 and float(r["offset_kn"]) <= -10.0
 
 
 def _history_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
@@ -1189,6 +1282,9 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
              f"({', '.join(f'{i:g}' for i in INTENSITIES)}) x {len(ROLLS)} roll cases "
              f"({', '.join(f'{a:g} deg / {p:g} s' for a, p in ROLLS)}); baseline deck and "
              f"rotor, shipped advisor parameters (ensemble of {members} members, "
+             f"`lookahead_member_model: {cfg.lookahead_member_model}`: members ran "
+             f"{' / '.join(sorted({str(r.get('member_model') or 'full') for r in rows}))}, the truths "
+             "the full model; "
              f"`{cfg.ensemble_member_sampling}` draws starting from the "
              f"`{cfg.ensemble_member_start}` wind, "
              f"tail `{cfg.ensemble_tail}`, location shift {cfg.ensemble_location_shift:g}, "
@@ -1384,6 +1480,7 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
     lines += _sampling_lines(recorded, sorted(study_rows or [], key=lambda r: r["case"]))
     lines += _member_law_lines(cfg)
     lines += _history_length_lines(recorded, cfg)
+    lines += _withholding_lines(recorded, cfg)
     lines += _history_lines(recorded, cfg)
     lines += [
               "## Availability per speed band (GO or CAUTION, all truths)", "",
@@ -1739,7 +1836,13 @@ def _fingerprints(members: int | None = None, seed: int | None = None,
     return {kind: fingerprint(members, kind, seed, history_s) for kind in KINDS}
 
 
-def _load_cache(path: Path, fp: dict[str, str]) -> dict[str, dict[str, Any]]:
+def _study_fingerprints(members: int | None = None, history_s: float = HISTORY_S) -> dict[str, set[str]]:
+    """Per kind, the fingerprints of a stored study the report shows (:data:`STUDY_MEMBER_MODELS`)."""
+    return {kind: {fingerprint(members, kind, None, history_s, m) for m in STUDY_MEMBER_MODELS} for kind in KINDS}
+
+
+def _load_cache(path: Path, fp: dict[str, str] | dict[str, set[str]]) -> dict[str, dict[str, Any]]:
+    """The cached cases of ``path`` whose fingerprint is their kind's in ``fp`` (one, or a set)."""
     done: dict[str, dict[str, Any]] = {}
     if path.exists():
         for line in path.read_text().splitlines():
@@ -1747,7 +1850,8 @@ def _load_cache(path: Path, fp: dict[str, str]) -> dict[str, dict[str, Any]]:
                 rec = json.loads(line)
             except json.JSONDecodeError:
                 continue  # a line cut by an interrupted run
-            if rec.get("fingerprint") == fp.get(rec.get("kind", "")):
+            want = fp.get(rec.get("kind", ""))
+            if rec.get("fingerprint") == want or (isinstance(want, set) and rec.get("fingerprint") in want):
                 done[rec["case"]] = rec
     return done
 
@@ -1790,7 +1894,7 @@ def run(out: Path, cache: Path, workers: int, limit: int | None = None,
     study: list[dict[str, Any]] = []
     if members is None and seed is None and history_s is None and not band_only \
             and Path(STUDY_CACHE).exists():
-        cached = _load_cache(Path(STUDY_CACHE), _fingerprints(STUDY_MEMBERS))
+        cached = _load_cache(Path(STUDY_CACHE), _study_fingerprints(STUDY_MEMBERS))
         if all(c.name in cached for c in cases):
             study = [cached[c.name] for c in cases]
     return write_report(rows, out, time.perf_counter() - wall0, limits, workers, rundown, study)
