@@ -179,3 +179,21 @@ def test_skill_studies_stored_with_full_members_stay_shown_and_new_runs_are_keye
                             for c, fp in (("a", full), ("b", shipped), ("c", "0123456789ab"))))
     assert set(skill._load_cache(path, skill._study_fingerprints())) == {"a", "b"}
     assert set(skill._load_cache(path, skill._fingerprints())) == {"b"}  # a resume takes only its own
+
+
+def test_a_sector_switch_builds_the_reduced_members_of_its_airwake_on_the_live_loop(tmp_path):
+    import yaml
+
+    from blade_strike_ros.model.ship_config import DEFAULT_SHIP_FILE
+    from blade_strike_ros.resources import resolve_resource
+
+    data = yaml.safe_load(resolve_resource(DEFAULT_SHIP_FILE).read_text())
+    data["airwake"]["sectors"] = [{"from_deg": 60, "to_deg": 120, "gust_model": "linear", "kappa_vert": 0.25}]
+    path = tmp_path / "sectors.yaml"
+    path.write_text(yaml.safe_dump(data))
+    model = SimulatorModel(SYNC.with_values({"ship_file": str(path)}))
+    model.advance(0.1, _inputs(0.0, (0.0, 10.0, 0.0)))  # from starboard: the linear sector
+    gust = model.sim.settings.gust
+    assert gust.kind == "linear" and ("members", gust) in model._templates
+    start, _, used = model.copy().members_start(RotorPhase.STOPPED, _inputs(0.0, (0.0, 10.0, 0.0)))
+    assert used == "reduced" and start.settings.gust == gust and start.settings.n_modes == 8

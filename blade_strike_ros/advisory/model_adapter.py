@@ -162,6 +162,7 @@ class SimulatorModel:
         other = self._template(gust).copy()
         other.state = copy.deepcopy(self.sim.state)
         self.sim = other
+        self._member_template(gust)  # built here (the live loop), so the look-ahead's copies share it
 
     def hub_wind(self, inputs: ModelInputs) -> Any:
         """The held wind sample mapped to the hub (ship file's anemometer), as a WindOverDeck."""

@@ -291,13 +291,20 @@ def section_markdown(data: dict[str, Any]) -> str:
         f"**Bars**, fixed before the first set: every member and branch run within {BARS['member_m'] * 100:g} cm "
         f"of the full one; decision quantile within {BARS['quantile_m'] * 100:g} cm; P(below criterion) "
         f"within {BARS['probability']:g}; no GO that the full members do not give; GO lost in at most "
-        f"{BARS['lost_go_fraction'] * 100:g} % of a start kind's situations. On the first set the member bar "
-        "failed only on runs far below contact (-1 to -98 m: a blade that flapped to the ground, where the "
-        "linear model's depth means nothing and the advisor's tail limits every clearance at contact, 0 m); "
-        "every other number was inside its bar. So, before the second set was run, the member bar was "
-        "revised to what the advice uses: the clearances limited at contact within "
-        f"{REVISED_BARS['member_m'] * 100:g} cm, and every run at contact in one model at contact in the "
-        "other ('contact disagreements'). The second set decides.",
+        f"{BARS['lost_go_fraction'] * 100:g} % of a start kind's situations. When the first set was first run "
+        "(session 11, strike deflection 2.18 m, before that session's refit moved the cases' speeds), its "
+        "member bar failed only on runs far below contact (-1 to -98 m, 4.6 m apart at worst: a blade that "
+        "flapped to the ground, where the linear model's depth means nothing and the advisor's tail limits "
+        "every clearance at contact, 0 m); every other number was inside its bar. So, before the second set "
+        "was run, the member bar was revised to what the advice uses: the clearances limited at contact "
+        f"within {REVISED_BARS['member_m'] * 100:g} cm, and every run at contact in one model at contact in "
+        "the other ('contact disagreements'). The second set decides. In this run the first set "
+        + ("passes the first bars too." if first and all(start_kind_passes(first, revised=False).values())
+           else "fails the first bars in: " + "; ".join(k for k, v in start_kind_passes(first, revised=False).items()
+                                                     if not v) + ".") + " GO verdicts (full members): "
+        f"{sum(r['full']['verdict'] == 'GO' for r in rows)} of {len(rows)} situations, CAUTION "
+        f"{sum(r['full']['verdict'] == 'CAUTION' for r in rows)}, NO-GO {sum(r['full']['verdict'] == 'NO-GO' for r in rows)} (the cases sit at and below the steady "
+        "limit, where the answer is mostly NO-GO).",
         "",
         "| set | bars | start | situations | runs compared | largest run difference [mm] | largest quantile "
         "difference [mm] | largest P difference | contact disagreements | dropped tip (map) [mm] | GO gained / lost "
@@ -329,9 +336,17 @@ def section_markdown(data: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def member_lookahead_section() -> str:
-    """Run the study and return the markdown section (``validation.report``)."""
-    return section_markdown(study())
+def member_lookahead_section(json_out: str | None = "build/member_lookahead.json") -> str:
+    """Run the study, store its numbers in ``json_out`` (re-render: ``--from-json``) and return the
+    markdown section (``validation.report``)."""
+    import json
+    from pathlib import Path
+
+    data = study()
+    if json_out:
+        Path(json_out).parent.mkdir(parents=True, exist_ok=True)
+        Path(json_out).write_text(json.dumps(data))
+    return section_markdown(data)
 
 
 def main(argv: list[str] | None = None) -> int:
