@@ -91,6 +91,14 @@ def test_the_adapter_runs_reduced_members_where_validated_and_names_the_paramete
     assert SimulatorModel(linear).member_model_for(RotorPhase.STOPPED) == "full"  # auto: not validated
     with pytest.raises(ConfigError, match="lookahead_member_model: 'reduced' is not validated for aero model"):
         SimulatorModel(linear.with_values({"lookahead_member_model": "reduced"}))
+    lb = SYNC.with_values({"aero_model": "leishman-beddoes"})
+    lb_model = SimulatorModel(lb)  # auto: reduced from rest (validated), full from the live state (not)
+    assert lb_model.member_model_for(RotorPhase.STOPPED) == "reduced"
+    assert lb_model.member_model_for(RotorPhase.ENGAGING) == "full"
+    assert lb_model.members_start(RotorPhase.AT_SPEED, _inputs(27.6, (0.0, 5.0, 0.0)))[2] == "full"
+    with pytest.raises(ConfigError, match="not validated for look-aheads from the live state with aero model "
+                                          "'leishman-beddoes'"):
+        SimulatorModel(lb.with_values({"lookahead_member_model": "reduced"}))
     with pytest.raises(ConfigError, match="lookahead_member_model: expected one of 'auto', 'full', 'reduced'"):
         SYNC.with_values({"lookahead_member_model": "half"})
 

@@ -100,7 +100,11 @@ class SimulatorModel:
             ``reduced`` where the reduced member is not validated (names the parameter).
         """
         from blade_strike_ros.errors import ConfigError
-        from blade_strike_ros.model.member_models import member_simulator, not_validated_because
+        from blade_strike_ros.model.member_models import (
+            LIVE_STATE_VALIDATED,
+            member_simulator,
+            not_validated_because,
+        )
 
         choice = self.config.lookahead_member_model
         if choice == "full":
@@ -109,6 +113,9 @@ class SimulatorModel:
         if key not in self._templates:
             full = self._template(gust)
             why = not_validated_because(full.settings)
+            if why is None and full.settings.aero_model not in LIVE_STATE_VALIDATED:
+                why = (f"look-aheads from the live state with aero model {full.settings.aero_model!r} "
+                       f"(validated: {', '.join(LIVE_STATE_VALIDATED)}; auto runs it from rest only)")
             if why is not None and choice == "reduced":
                 raise ConfigError(f"lookahead_member_model: 'reduced' is not validated for {why}; "
                                   "use 'full' or 'auto'", field="lookahead_member_model")
@@ -127,10 +134,17 @@ class SimulatorModel:
         reduced member (where it is validated, :meth:`_member_template`), from rest for a stopped
         rotor and from the live state mapped onto its modes otherwise
         (:func:`~blade_strike_ros.model.member_models.map_state`; docs/validation.md, "Reduced
-        member in the look-ahead").
+        member in the look-ahead"), the latter only for the section models of
+        :data:`~blade_strike_ros.model.member_models.LIVE_STATE_VALIDATED` (``auto`` keeps full
+        members there; ``reduced`` refuses such a model at start-up).
         """
-        del phase  # every phase: the live-state map is validated (docs/validation.md)
-        return "full" if self._member_template(self.sim.settings.gust) is None else "reduced"
+        from blade_strike_ros.model.member_models import LIVE_STATE_VALIDATED
+
+        if self._member_template(self.sim.settings.gust) is None:
+            return "full"
+        if phase is not RotorPhase.STOPPED and self.sim.settings.aero_model not in LIVE_STATE_VALIDATED:
+            return "full"  # the live-state map is validated for these section models only
+        return "reduced"
 
     def members_start(self, phase: RotorPhase, inputs: ModelInputs) -> tuple[Any, Any, str]:
         """The simulator the ensemble's members start from, the simulator inputs, and its model.

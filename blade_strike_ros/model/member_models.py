@@ -21,6 +21,13 @@ of maximum tip deflection, each of the 32 bench members within 1 cm, their p05 a
 shipped rotor and the default model options only (modal swapping, 12 modes, automatic step,
 16 stations, torsion, air loads on): :func:`member_settings` falls back to the full model
 (``auto``) or refuses (``reduced``) for anything else.
+
+The advisor's look-ahead (``lookahead_member_model``) starts its members from the live full-model
+state where the rotor turns: :func:`map_state` maps that state onto the reduced system. The
+reduced mode sets are the leading columns of the full ones (the same eigenproblem, fewer modes;
+:func:`basis_maps` checks it), so the M-orthogonal projection of eq. 16 keeps modal coordinates
+1-8 and drops the higher ones. Validated for the quasi-steady nonlinear member
+(:data:`LIVE_STATE_VALIDATED`; docs/validation.md, "Reduced member in the look-ahead").
 """
 
 from __future__ import annotations
@@ -151,6 +158,11 @@ def describe(simulator: BladeStrikeSimulator, used: str) -> dict[str, object]:
             "aero_stations": simulator.settings.aero_stations,
             "validation": "docs/validation.md, section Reduced member model" if used == "reduced" else None}
 
+
+#: Section models whose reduced member is validated from the live full-model state
+#: (:func:`map_state`; docs/validation.md, "Reduced member in the look-ahead"); any other starts
+#: reduced members from rest only.
+LIVE_STATE_VALIDATED: tuple[str, ...] = ("quasi-steady-nonlinear",)
 
 #: Largest departure of the nested-basis check [-]: the reduced mode set must be (to rounding)
 #: the leading columns of the full one (:func:`basis_maps`).

@@ -264,6 +264,8 @@ def section_markdown(data: dict[str, Any]) -> str:
     second = [r for r in rows if r.get("set") == "second"]
     deciding = deciding_rows(rows)
     passes = start_kind_passes(deciding)
+    first_bars = start_kind_passes(first, revised=False)
+    verdicts = {w: sum(r["full"]["verdict"] == w for r in rows) for w in ("GO", "CAUTION", "NO-GO")}
     lines = [
         "## Reduced member in the look-ahead",
         "",
@@ -299,12 +301,11 @@ def section_markdown(data: dict[str, Any]) -> str:
         "was run, the member bar was revised to what the advice uses: the clearances limited at contact "
         f"within {REVISED_BARS['member_m'] * 100:g} cm, and every run at contact in one model at contact in "
         "the other ('contact disagreements'). The second set decides. In this run the first set "
-        + ("passes the first bars too." if first and all(start_kind_passes(first, revised=False).values())
-           else "fails the first bars in: " + "; ".join(k for k, v in start_kind_passes(first, revised=False).items()
-                                                     if not v) + ".") + " GO verdicts (full members): "
-        f"{sum(r['full']['verdict'] == 'GO' for r in rows)} of {len(rows)} situations, CAUTION "
-        f"{sum(r['full']['verdict'] == 'CAUTION' for r in rows)}, NO-GO {sum(r['full']['verdict'] == 'NO-GO' for r in rows)} (the cases sit at and below the steady "
-        "limit, where the answer is mostly NO-GO).",
+        + ("passes the first bars too." if first and all(first_bars.values())
+           else "fails the first bars in: " + "; ".join(k for k, v in first_bars.items() if not v) + ".")
+        + f" GO verdicts (full members): {verdicts['GO']} of {len(rows)} situations, CAUTION "
+        f"{verdicts['CAUTION']}, NO-GO {verdicts['NO-GO']} (the cases sit at and below the steady limit, "
+        "where the answer is mostly NO-GO).",
         "",
         "| set | bars | start | situations | runs compared | largest run difference [mm] | largest quantile "
         "difference [mm] | largest P difference | contact disagreements | dropped tip (map) [mm] | GO gained / lost "
@@ -338,7 +339,8 @@ def section_markdown(data: dict[str, Any]) -> str:
 
 def member_lookahead_section(json_out: str | None = "build/member_lookahead.json") -> str:
     """Run the study, store its numbers in ``json_out`` (re-render: ``--from-json``) and return the
-    markdown section (``validation.report``)."""
+    markdown section (``validation.report``).
+    """
     import json
     from pathlib import Path
 

@@ -1132,8 +1132,8 @@ def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
     contact = sum(1 for r in members if min(r["member_clearances_m"][1:] or [math.inf]) <= 0.0
                   or any(x <= 0.0 for b in (r.get("member_branch_clearances_m") or []) for x in b))
     out = ["## What withholds the advice in the goal band (session 11)", "",
-           f"Of the {len(band)} goal-band cases (15 % turbulence, >= 10 kn below the steady limit; all truly "
-           f"above the criterion + margin: {sum(not _is_below(r) for r in band)}), "
+           f"Of the {len(band)} goal-band cases (15 % turbulence, >= 10 kn below the steady limit; "
+           f"truly at or above the criterion: {sum(not _is_below(r) for r in band)}), "
            f"{sum(r['advice'] in ('GO', 'CAUTION') for r in band)} are advised GO or CAUTION; the others by "
            "rule: " + ", ".join(f"{k} {v}" for k, v in why.items()) + ". With the shipped `decision_quantile` "
            "= `max_risk` (0.1) the two ensemble tests are one (the Student-t's P(below criterion) exceeds 0.1 "
@@ -1142,8 +1142,9 @@ def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
            f"{contact} a member or branch run reaches contact: one far member of 7 widens the Student-t and "
            "lifts the contact guard ((k + 1/2) / (N + 1) = 0.167 for one member at contact). Not the history "
            "rule (the verdict is read after `min_history_s`), not the ensemble size (6 members in the size "
-           "study and session 7's 12 members do not raise it), but the spread of the members drawn from a 20-s window's estimates (the session-9 "
-           "diagnosis above). Re-decided from the stored members, the risk level against the history:", "",
+           "study and session 7's 12 members do not raise it), but the spread of the members drawn from "
+           "a 20-s window's estimates (the session-9 diagnosis above). Re-decided from the stored members, "
+           "the risk level against the history:", "",
            "| history | risk level (`max_risk` = `decision_quantile`) | missed alarms (all cases of the run) "
            "| GO/CAUTION in the goal band | safe cases advised GO |", "|---|---|---|---|---|"]
     runs = [(HISTORY_S, rows)]
