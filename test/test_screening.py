@@ -1,9 +1,11 @@
-"""Screened envelope (``blade-strike envelope --screen``): reduced model first, full model near the criterion.
+"""Screened envelope (``blade-strike envelope --screen``): a screening level first, full model near the criterion.
 
 Checked against the full envelope of the same grid (the default model options, the whole
-H-46 run-up, uniform gust alpha_w = 15 deg: the setup the reduced member was validated on,
-docs/validation.md "Reduced member model"): same verdicts, re-run cases equal to the full ones,
-the others within the validated bound; the two models' cases never share a setup id.
+H-46 run-up, uniform gust alpha_w = 15 deg: the setup the screening level was validated on,
+docs/validation.md "Screening levels: the clearance trajectory"): same verdicts, re-run cases
+equal to the full ones, the others within the validated bound, the stopped ones unsafe and
+stopped below the criterion minus the band; one pool equals the passes in one process; the two
+models' cases, and pass 1 with and without stops, never share a setup id.
 """
 
 from __future__ import annotations
@@ -230,3 +232,23 @@ def test_cli_screen_errors_name_the_option(capsys: pytest.CaptureFixture[str], h
                            (["--screen", "--stop-when-unsafe"], "--screen: not with stop_when_unsafe")):
         code, _, err = _cli(base + extra, capsys)
         assert code == 2 and message in err, err
+
+
+def test_cli_screen_stops_store_truncated_rows_that_resume_only_with_the_same_stop(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], h46_path: Path) -> None:
+    cases_csv = tmp_path / "cases.csv"
+    base = CLI_BASE + ["--config", str(h46_path), "--speeds-kn", "35,60", "--csv", str(cases_csv)]
+    code, out, _ = _cli(base + ["--screen"], capsys)
+    assert code == 0 and out["inputs"]["screen"]["stop_below_criterion_minus_band"] is True
+    rows = list(csv.DictReader(cases_csv.open()))
+    stopped = [r for r in rows if r["truncated"] == "1"]
+    assert out["run"]["screen_stopped"] == len(stopped) == out["run"]["cases_truncated"] > 0  # 60 kn stops
+    crit = out["criterion_m"]
+    for r in stopped:  # pass 1's rows, unsafe, stopped at least the band below the criterion
+        assert r["model"] == "reduced" and r["safe"] == "0" and float(r["min_clearance_m"]) <= crit - 0.02
+    # the same screen resumes with nothing left to run; whole runs are another setup (refused)
+    code, again, _ = _cli(base + ["--screen", "--resume"], capsys)
+    assert code == 0 and again["run"]["screen_reduced_run"] == 0 and again["run"]["screen_rerun_full"] == 0
+    assert again["cases"] == out["cases"]
+    code, _, err = _cli(base + ["--screen", "--screen-whole-runs", "--resume"], capsys)
+    assert code == 2 and "another setup" in err, err
