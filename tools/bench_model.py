@@ -345,7 +345,7 @@ def goals(report: dict) -> list[dict]:
                     f"matrix: {screen['safe_matrix_equals_full']}), wall [s]", screen["wall_time_s"],
                     f"<= {env['goal_s']:g}", screen["meets_goal"])
                 row("  in single-run times", screen["single_run_times"], f"<= {env['goal_single_run_times']:g}",
-                    screen["single_run_times"] <= env["goal_single_run_times"])
+                    screen["single_run_times"] <= env["goal_single_run_times"] and screen["safe_matrix_equals_full"])
     first = report.get("first_simulate")
     if first:
         row("first simulate in a new process / warm real time factor", first["first_over_warm"], ">= 0.8",
