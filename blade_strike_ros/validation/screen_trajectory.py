@@ -2,8 +2,9 @@
 
     python -m blade_strike_ros.validation.screen_trajectory --update docs/validation.md
 
-(``--update`` rewrites only this section of the report; ``make validate`` writes it with the
-whole report, ``python -m blade_strike_ros.validation.report``.)
+(``--update`` rewrites only this section of the report, as ``validation.report --update
+docs/validation.md --sections screen_trajectory`` does; ``make validate`` writes it with the whole
+report, ``python -m blade_strike_ros.validation.report``.)
 
 Pass 1 of a screened envelope (:mod:`~blade_strike_ros.analysis.screening`) stops a case on the
 screening level once its *running* minimum clearance ``m(t) = min_{s <= t} c(s)`` is at or below
@@ -301,30 +302,19 @@ def screen_trajectory_section(data: dict[str, Any] | None = None) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the study; write its numbers and update the report section."""
-    from blade_strike_ros.validation.member_model import splice
+    """Run the study, keep its raw numbers (``--json-out``) and rewrite its section of the report."""
+    from blade_strike_ros.validation.report import write_sections
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--update", default="docs/validation.md", help="report whose section is rewritten")
     parser.add_argument("--json-out", default="build/screen_trajectory.json", help="raw numbers of the study")
-    parser.add_argument("--from-json", default=None, help="render from a study's JSON instead of running it")
     args = parser.parse_args(argv)
-    if args.from_json:
-        data = json.loads(Path(args.from_json).read_text())
-    else:
-        data = study()
-        Path(args.json_out).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json_out).write_text(json.dumps(data, indent=1))
-    section = section_markdown(data)
-    report = Path(args.update)
-    text = report.read_text() if report.exists() else ""
-    if "<!-- report:screen_trajectory:begin" in text:
-        from blade_strike_ros.validation.report import write_sections
-
-        write_sections(report, {"screen_trajectory": section}, update=True)
-    else:
-        report.write_text(splice(text, section, BEGIN, END))
-    print(f"wrote {report} (section 'Screening levels: the clearance trajectory')")
+    data = study()
+    out = Path(args.json_out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(data, indent=1))
+    write_sections(Path(args.update), {"screen_trajectory": section_markdown(data)}, update=True)  # (stamped)
+    print(f"wrote {args.update} (section 'Screening levels: the clearance trajectory') and {out}")
     return 0
 
 
