@@ -9,16 +9,18 @@ forms, ODE shooting, H-46 data), UH-60A (published blade: fan diagram against Bo
 dynamic stall, eqs. 8-12), the transient simulator (convergence study against the
 physical-space reference, the paper's qualitative findings, Fig. 13 read two ways), the reduced
 member model of ensembles (:mod:`blade_strike_ros.validation.member_model`), that member in the
-advisor's look-ahead (:mod:`blade_strike_ros.validation.member_lookahead`) and the root cause
-of the default's 2-ms step error (:mod:`blade_strike_ros.validation.step_error`).
+advisor's look-ahead (:mod:`blade_strike_ros.validation.member_lookahead`), the root cause
+of the default's 2-ms step error (:mod:`blade_strike_ros.validation.step_error`) and the clearance
+trajectory of the screening levels of ``envelope --screen``
+(:mod:`blade_strike_ros.validation.screen_trajectory`).
 
 Every section sits between markers ``<!-- report:NAME:begin generated DATE model-revision N -->``
 and ``<!-- report:NAME:end -->``; ``--update`` reruns only the named sections and splices them in
 place, and the header's table lists each section's date and the physics revision
 (:data:`blade_strike_ros.model.revision.MODEL_REVISION`) it was computed with, flagging those
 older than the code's. So after a physics change the cheap sections can be redone alone and an
-expensive one that was not is visibly marked (the convergence study's physical-space runs take
-about an hour on one core). ``member_model`` and ``step_error`` also regenerate through their own
+expensive one that was not is visibly marked (the convergence study took 7 CPU-min in session
+11, an hour in earlier sessions). ``member_model`` and ``step_error`` also regenerate through their own
 modules' ``--update`` (their inner markers); ``step_error``'s leaves this table's stamp as it was
 (``--update ... --sections step_error`` restamps), ``member_model``'s restamps its section too.
 """
@@ -45,7 +47,8 @@ qualitative findings and its few published values.
 
 #: The sections in report order.
 SECTION_ORDER: tuple[str, ...] = ("structure", "uh60a_fan", "uh60a_engagement", "aero", "convergence", "findings",
-                                  "roll_readings", "member_model", "member_lookahead", "step_error")
+                                  "roll_readings", "member_model", "member_lookahead", "step_error",
+                                  "screen_trajectory")
 #: Names that stand for several sections (the ``--sections`` of earlier versions).
 SECTION_GROUPS: dict[str, tuple[str, ...]] = {"uh60a": ("uh60a_fan", "uh60a_engagement"),
                                               "transient": ("convergence", "findings", "roll_readings")}
@@ -130,9 +133,15 @@ def _builders(figures: Path, quick: bool) -> dict[str, Callable[[], str]]:
 
         return step_error_section()
 
+    def screen_trajectory() -> str:
+        from blade_strike_ros.validation.screen_trajectory import screen_trajectory_section
+
+        return screen_trajectory_section()
+
     return {"structure": structure, "uh60a_fan": uh60a_fan, "uh60a_engagement": uh60a_engagement, "aero": aero,
             "convergence": convergence, "findings": findings, "roll_readings": roll_readings,
-            "member_model": member_model, "member_lookahead": member_lookahead, "step_error": step_error}
+            "member_model": member_model, "member_lookahead": member_lookahead, "step_error": step_error,
+            "screen_trajectory": screen_trajectory}
 
 
 def wrap(name: str, text: str, date: str, model_revision: int) -> str:
