@@ -205,3 +205,17 @@ def test_a_sector_switch_builds_the_reduced_members_of_its_airwake_on_the_live_l
     assert gust.kind == "linear" and ("members", gust) in model._templates
     start, _, used = model.copy().members_start(RotorPhase.STOPPED, _inputs(0.0, (0.0, 10.0, 0.0)))
     assert used == "reduced" and start.settings.gust == gust and start.settings.n_modes == 8
+
+
+def test_withheld_advice_is_sorted_by_the_rule_that_decided_it():
+    from blade_strike_ros.validation import skill
+
+    rows = [{"advice": "GO", "advice_reason": "ok"},
+            {"advice": "NO-GO", "advice_reason": "P(clearance < criterion 0.2032 m) = 0.208 > max_risk 0.1"},
+            {"advice": "NO-GO", "advice_reason": "predicted clearance 0.1 m < criterion 0.2032 m"},
+            {"advice": "STALE", "advice_reason": "statistics: wind history 12.0 s < min_history_s 20 s"},
+            {"advice": "STALE", "advice_reason": "input wind stale"}]
+    assert skill.withheld_reasons(rows) == {"P > max_risk": 1, "quantile < criterion": 1, "history": 1, "other": 1}
+    assert skill.goal_band_row({"intensity": 0.15, "offset_kn": -10.0})
+    assert not skill.goal_band_row({"intensity": 0.25, "offset_kn": -10.0})
+    assert not skill.goal_band_row({"intensity": 0.15, "offset_kn": -5.0})

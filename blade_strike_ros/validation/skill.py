@@ -1054,16 +1054,26 @@ def _member_law_lines(cfg: Any) -> list[str]:
 
 #: History-length studies (``--history-s S --goal-band``, own caches), shown when stored.
 HISTORY_STUDIES = ((60.0, "docs/data/skill_history60_band.jsonl"),)
+#: History-length studies of all 216 cases (``--history-s S``, own caches; session 11, reduced
+#: look-ahead members), shown when complete: their missed alarms cover every case.
+HISTORY_FULL_STUDIES = ((60.0, "docs/data/skill_history60.jsonl"),)
+
+
+def _stored_history_runs() -> list[tuple[float, str, list[dict[str, Any]]]]:
+    """The stored history studies with their rows (a full study: all its cases; a band study: 36)."""
+    out = []
+    for hist, path in HISTORY_FULL_STUDIES + HISTORY_STUDIES:
+        fps = _study_fingerprints(history_s=hist)
+        data = [r for r in _load_rows(path) if r.get("fingerprint") in fps.get(r["kind"], set())]
+        every = len(KINDS) * len(DIRECTIONS_DEG) * len(OFFSETS_KN) * len(INTENSITIES) * len(ROLLS)
+        if len(data) in (36, every):
+            out.append((hist, path, data))
+    return out
 
 
 def _history_length_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
     """The goal band with more history before the rotor start (the stored studies)."""
-    studies = []
-    for hist, path in HISTORY_STUDIES:
-        fps = _study_fingerprints(history_s=hist)
-        data = [r for r in _load_rows(path) if r.get("fingerprint") in fps.get(r["kind"], set())]
-        if len(data) == 36:
-            studies.append((hist, path, data))
+    studies = [(h, p, [r for r in d if goal_band_row(r)]) for h, p, d in _stored_history_runs()]
     if not studies:
         return []
     out = ["## History before the rotor start (a study; the goal band only)", "",
@@ -1147,12 +1157,7 @@ def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
            "the risk level against the history:", "",
            "| history | risk level (`max_risk` = `decision_quantile`) | missed alarms (all cases of the run) "
            "| GO/CAUTION in the goal band | safe cases advised GO |", "|---|---|---|---|---|"]
-    runs = [(HISTORY_S, rows)]
-    for hist, path in HISTORY_STUDIES:
-        fps = _study_fingerprints(history_s=hist)
-        data = [r for r in _load_rows(path) if r.get("fingerprint") in fps.get(r["kind"], set())]
-        if len(data) == 36:
-            runs.append((hist, data))
+    runs = [(HISTORY_S, rows)] + [(h, d) for h, _, d in _stored_history_runs()]
     for hist, data in runs:
         for level in RISK_LEVELS:
             dec = _with_rule(data, cfg.with_values({"max_risk": level, "decision_quantile": level}))
@@ -1165,10 +1170,10 @@ def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
                        f"{100 * avail / max(len(b), 1):.0f} % | {sum(r['advice'] == 'GO' for r in safe)}/{len(safe)} |")
     out += ["", "One draw each (the goal-band count moves by about +-3 of 36 from draw to draw), so nothing here "
             "changes a default: a higher risk level is a policy, not a fix (it accepts more cases that go below "
-            "the criterion, and at 0.2 the 20-s run has a missed alarm), and the history is the lever that "
-            "keeps the risk level (its 60-s run is the goal band only, its missed alarms are not checked on "
-            "the other 180 cases). Raising availability without any missed alarm needs sharper statistics "
-            "from the same 20 s (the estimates' spread, above all the time scale's), or more history before a GO.",
+            "the criterion), and the history is the lever that keeps the risk level (a run of the goal band "
+            "only does not check the missed alarms of the other 180 cases). Raising availability without any "
+            "missed alarm needs sharper statistics from the same 20 s (the estimates' spread, above all the "
+            "time scale's), or more history before a GO.",
             ""]
     return out
 
