@@ -1168,13 +1168,26 @@ def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
             out.append(f"| {hist:g} s{' (goal band only)' if len(data) == 36 else ''} | {level:g}"
                        f"{' (shipped)' if level == cfg.max_risk else ''} | {missed} of {len(dec)} | {avail}/{len(b)} = "
                        f"{100 * avail / max(len(b), 1):.0f} % | {sum(r['advice'] == 'GO' for r in safe)}/{len(safe)} |")
+    longer = []
+    for hist, data in runs[1:]:
+        if len(data) == 36:
+            continue
+        missed_rows = [r for r in _with_rule(data, cfg) if r["advice"] in ("GO", "CAUTION") and _is_below(r)]
+        longer.append(f"with {hist:g} s of history on all {len(data)} cases the shipped rule misses "
+                      f"{len(missed_rows)}" + (" (" + "; ".join(
+                          f"`{r['case']}`: {r['advice']}, P {r['probability_below']:.3f}, truth "
+                          f"{r['truth_min_clearance_m']:.2f} m, members {min(r['member_clearances_m']):.2f}.."
+                          f"{max(r['member_clearances_m']):.2f} m" for r in missed_rows) + ")" if missed_rows else ""))
+    history_text = ("; ".join(longer) + ": the members of a longer record are tighter, and a rare outcome (a droop "
+                    "stop that fails to extend, a truth far below every member) then falls outside all of them, so "
+                    "more history is not a free lever either" if longer else
+                    "the history keeps the risk level, but a run of the goal band only does not check the missed "
+                    "alarms of the other 180 cases")
     out += ["", "One draw each (the goal-band count moves by about +-3 of 36 from draw to draw), so nothing here "
             "changes a default: a higher risk level is a policy, not a fix (it accepts more cases that go below "
-            "the criterion), and the history is the lever that keeps the risk level (a run of the goal band "
-            "only does not check the missed alarms of the other 180 cases). Raising availability without any "
-            "missed alarm needs sharper statistics from the same 20 s (the estimates' spread, above all the "
-            "time scale's), or more history before a GO.",
-            ""]
+            f"the criterion); {history_text}. Raising availability without any missed alarm needs sharper "
+            "statistics from the same 20 s (the estimates' spread, above all the time scale's) together with "
+            "a way to sample the rare branches, not a looser rule.", ""]
     return out
 
 
