@@ -11,6 +11,7 @@ import pytest
 
 from blade_strike_ros.analysis.cases import EnvelopeCase, EnvelopeSetup, run_envelope_case
 from blade_strike_ros.model.environment import GustModel, WindOverDeck
+from blade_strike_ros.model.member_models import MemberModel
 from blade_strike_ros.model.profiles import standard_profile, truncate_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
 from blade_strike_ros.model.simulator import SimulationSettings
@@ -60,3 +61,24 @@ def test_the_chunked_run_is_the_one_piece_run(h46_path: Path) -> None:
         assert len(traj["sample_s"]) == 151 and traj["sample_s"][-1] == pytest.approx(1.5)
         assert min(traj["clearance_m"]) >= whole.min_clearance_m - 1e-12
     assert dataclasses.asdict(st.CHEAPER) == {"n_modes": 6, "dt_s": 5e-3, "aero_stations": 8}
+
+
+def test_rounds_choose_the_cheapest_candidate_passing_every_bar() -> None:
+    ref, a, b, c = (MemberModel(8, 0.01 / 3, 8), MemberModel(6, 5e-3, 8), MemberModel(4, 1e-2, 8),
+                    MemberModel(4, 1e-2, 6))
+
+    def v(run: float, whole: float, cpu: float) -> dict:
+        return {"running_min_error_max_m": run, "final_error_max_m": whole, "pass1_cpu_s": cpu}
+
+    verdicts = {st.label(ref): v(0.001, 0.0004, 5.0), st.label(a): v(0.004, 0.001, 3.6),
+                st.label(b): v(0.0085, 0.004, 2.5), st.label(c): v(0.011, 0.005, 2.2)}
+    rounds = (st.Round(ref, (a,), st.Bars()), st.Round(a, (b, c), st.Bars(min_speed_up=1.2)))
+    rows, chosen = st.choose(rounds, verdicts)
+    assert chosen == st.label(b)  # c is cheaper but misses the running-minimum bar
+    assert [x["passes"] for x in rows[1]["candidates"]] == [True, False] and rows[0]["chosen"] == st.label(a)
+    assert rows[1]["candidates"][0]["speed_up"] == pytest.approx(3.6 / 2.5)
+    # a round nobody passes keeps the previous choice
+    _, kept = st.choose((rounds[0], st.Round(a, (b,), st.Bars(min_speed_up=2.0))), verdicts)
+    assert kept == st.label(a)
+    # the shipped outcome of the study's rounds is the screen's level
+    assert st.CHOSEN == MemberModel(4, 1e-2, 6) and st.ROUNDS[-1].candidates[-1] == st.CHOSEN

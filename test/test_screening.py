@@ -39,7 +39,7 @@ from blade_strike_ros.model.member_models import REDUCED_CLEARANCE_BOUND_M, REDU
 from blade_strike_ros.model.profiles import standard_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
 from blade_strike_ros.model.simulator import SimulationSettings
-from blade_strike_ros.validation.screen_trajectory import CHEAPER
+from blade_strike_ros.validation.screen_trajectory import CHOSEN
 
 GRID = ("30:45:5", "0:270:90")  # 16 cases spanning safe and unsafe
 CLI_BASE = ["envelope", "--speeds-kn", "35,45", "--dirs-deg", "0,180", "--alpha-w-deg", "15", "--gust", "uniform",
@@ -124,10 +124,10 @@ def test_one_pool_equals_the_passes_in_this_process(setup: EnvelopeSetup, full_g
 
 
 def test_screen_levels_are_the_validated_ones(setup: EnvelopeSetup) -> None:
-    # the quasi-steady level is the candidate the trajectory study validated; it may stop
-    assert SCREEN_LEVELS["quasi-steady-nonlinear"] == CHEAPER
+    # the quasi-steady level is the one the trajectory study's rounds chose; it may stop
+    assert SCREEN_LEVELS["quasi-steady-nonlinear"] == CHOSEN
     level = screening_setup(setup, 0.02)
-    assert (level.settings.n_modes, level.settings.dt_s, level.settings.aero_stations) == (6, 0.005, 8)
+    assert (level.settings.n_modes, level.settings.dt_s, level.settings.aero_stations) == (4, 0.01, 6)
     assert level.stop_when_unsafe and level.stop_margin_m == 0.02 and level.stop_below_m() == setup.criterion() - 0.02
     # Leishman-Beddoes: its reduced ensemble member, whole runs (only its whole-run minimum is validated)
     lb = dataclasses.replace(setup, settings=dataclasses.replace(setup.settings, aero_model="leishman-beddoes"))
@@ -198,7 +198,7 @@ def test_cli_screen_stores_the_model_per_case_and_resumes_only_with_screen(
     code, out, _ = _cli(screen, capsys)
     assert code == 0
     info = out["inputs"]["screen"]
-    assert info["band_m"] == 10.0 and info["reduced_model"] == {"n_modes": 6, "dt_s": 0.005, "aero_stations": 8}
+    assert info["band_m"] == 10.0 and info["reduced_model"] == {"n_modes": 4, "dt_s": 0.01, "aero_stations": 6}
     assert info["stop_below_criterion_minus_band"] is True and out["run"]["screen_stopped"] == 0  # (10 m below)
     assert info["reduced_setup_id"] != out["inputs"]["setup_id"] == full["inputs"]["setup_id"]
     assert out["run"]["screen_reduced_run"] == 4 and out["run"]["screen_rerun_full"] == 4

@@ -7,11 +7,12 @@ only cases whose clearance lies near the criterion can change verdict with a sma
 Pass 1
     Every grid case runs on a screening level: the full model's physics (eqs. 10-16) on a
     coarser discretisation, :func:`screen_level`. For the quasi-steady nonlinear sections it is
-    :data:`SCREEN_LEVELS` (6 modes per mode set at an RK4 step of 5 ms, 8 aerodynamic
-    stations: pass-1 CPU 1.37x less than the reduced ensemble member's), validated against the
-    full model (12 modes, 2 ms, 16 stations) on the bars of docs/validation.md, "Screening
-    levels: the clearance trajectory" (273 cases: whole-run minimum clearance and maximum tip
-    deflection within 0.9 mm, running minimum within 4.0 mm at every stop check; bars 1 cm);
+    :data:`SCREEN_LEVELS` (4 modes per mode set at an RK4 step of 10 ms, 94 % of their
+    stability limit on the H-46, 6 aerodynamic stations: pass-1 CPU 1.55x less than the 6 modes
+    @ 5 ms, 8 stations of round 1 and 2.2x less than the reduced ensemble member's), picked by
+    the bars of docs/validation.md, "Screening levels: the clearance trajectory" (273 cases:
+    whole-run minimum clearance and maximum tip deflection within 4.7 mm, running minimum within
+    8.5 mm at every stop check; bars 10 mm);
     for another section model with a reduced ensemble member
     (:data:`~blade_strike_ros.model.member_models.REDUCED_MEMBERS`, Leishman-Beddoes: 8 modes
     @ 10/3 ms, 16 stations, docs/validation.md "Reduced member model") that member, run to the
@@ -79,7 +80,7 @@ MAX_BAND_M = 10.0
 #: Pass-1 levels whose clearance trajectory (running minimum at every stop check) is validated
 #: against the full model (docs/validation.md, "Screening levels: the clearance trajectory";
 #: :mod:`blade_strike_ros.validation.screen_trajectory`), per section model: pass 1 may stop there.
-SCREEN_LEVELS: dict[str, MemberModel] = {"quasi-steady-nonlinear": MemberModel(n_modes=6, dt_s=5e-3, aero_stations=8)}
+SCREEN_LEVELS: dict[str, MemberModel] = {"quasi-steady-nonlinear": MemberModel(n_modes=4, dt_s=1e-2, aero_stations=6)}
 
 
 def screen_level(aero_model: str) -> tuple[MemberModel, bool]:

@@ -12,7 +12,7 @@ width), see :mod:`blade_strike_ros.analysis.envelope`. Cases run on a local proc
 flushed per case, and ``--resume`` skips the cases already in it. ``--stop-when-unsafe`` stops a
 case once its clearance is at or below the criterion (the verdicts are those of the full runs;
 the case's maxima are then those up to the stop, marked ``truncated``). ``--screen`` runs every
-case on a coarser screening level first (6 modes @ 5 ms, 8 stations for the quasi-steady
+case on a coarser screening level first (4 modes @ 10 ms, 6 stations for the quasi-steady
 sections; the reduced ensemble member for Leishman-Beddoes) and again on the full model those within
 ``--screen-band-mm`` of the criterion (:mod:`blade_strike_ros.analysis.screening`; each case's
 ``model`` says which model produced it); a reduced case stops once its clearance is at or below
@@ -91,8 +91,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "verdicts, less work); such cases are marked truncated: their minimum clearance "
                         "and maximum deflection are those up to the stop (not for strike calibration)")
     p.add_argument("--screen", action="store_true",
-                   help="screened envelope: every case on a coarser screening level (quasi-steady: 6 modes @ 5 "
-                        "ms, 8 stations; Leishman-Beddoes: the reduced member; validated to 1 cm for the default "
+                   help="screened envelope: every case on a coarser screening level (quasi-steady: 4 modes @ 10 "
+                        "ms, 6 stations; Leishman-Beddoes: the reduced member; validated to 1 cm for the default "
                         "model options only, refused elsewhere), "
                         "then on the full model each case within --screen-band-mm of the criterion (same "
                         "verdicts; column 'model' says which model produced a case)")

@@ -22,19 +22,20 @@ sampled at every 10-ms profile sample, on:
 - the deterministic cases of the member-model study (run-ups and run-downs, linear and
   uniform gusts, droop-stop-rich cases; :data:`~blade_strike_ros.validation.member_model.CASES`).
 
-Levels: the reduced ensemble member (8 modes @ 10/3 ms, 8 stations) and a cheaper candidate
-(6 modes @ 5 ms, 8 stations). Bars, fixed before the comparison (:data:`BARS`):
+Levels are searched in rounds (:data:`ROUNDS`), each with bars fixed before its runs; the
+cheapest candidate of a round passing every bar becomes the level (:data:`CHOSEN`):
 
 - stop soundness: ``e(t) <= 10 mm`` at every stop check of every case (so a band of at least
   the validated 10 mm, the screen's minimum, stops only unsafe cases);
-- a level other than the reduced member also needs what that member was validated to
-  on these cases: the whole run's minimum clearance and maximum downward tip deflection within
-  10 mm of the full model's, and pass 1 with stops at least 1.3x cheaper in CPU than the
-  reduced member's (paired, one process).
+- what the reduced member was validated to on these cases: the whole run's minimum clearance
+  and maximum downward tip deflection within 10 mm of the full model's;
+- pass 1 with stops cheaper in CPU than the round's reference (paired, one process): round 1
+  against the reduced ensemble member (8 modes @ 10/3 ms, 8 stations) >= 1.3x, round 2 against
+  round 1's pick (6 modes @ 5 ms, 8 stations) >= 1.2x.
 
 The runs go through :meth:`~blade_strike_ros.model.simulator.BladeStrikeSimulator.run` chunk by
 chunk (a profile split at its samples is the same integration; checked: each case's chunked
-minimum equals its one-piece run's). About 3 CPU minutes on one core.
+minimum equals its one-piece run's). About 4 CPU minutes on one core.
 """
 
 from __future__ import annotations
@@ -60,10 +61,9 @@ from blade_strike_ros.resources import resolve_resource
 from blade_strike_ros.units import KNOT_M_S
 
 ROTOR_FILE = "config/h46.yaml"
-#: The reduced ensemble member (pass 1 of ``--screen`` in session 10; the reference of the speed
-#: comparison) and the cheaper candidate, the screening level shipped in
-#: :data:`~blade_strike_ros.analysis.screening.SCREEN_LEVELS` (it passed).
+#: The reduced ensemble member (pass 1 of ``--screen`` in session 10; the reference of round 1).
 SHIPPED = REDUCED_MEMBERS["quasi-steady-nonlinear"]
+#: Round 1's candidate (passed; the reference of round 2).
 CHEAPER = MemberModel(n_modes=6, dt_s=5e-3, aero_stations=8)
 #: Clearance samples of the pointwise comparison [s] (the profiles' sample spacing).
 SAMPLE_S = 0.01
@@ -71,14 +71,35 @@ SAMPLE_S = 0.01
 
 @dataclass(frozen=True)
 class Bars:
-    """Pass bars, fixed before the comparison (session 11)."""
+    """Pass bars of a candidate, fixed before the comparison (session 11)."""
 
     running_min_m: float = 0.01  # e(t) at every stop check of every case
-    final_m: float = 0.01  # |d min clearance|, |d max tip| of a level other than the shipped member
-    min_speed_up: float = 1.3  # pass-1 CPU with stops, shipped / level
+    final_m: float = 0.01  # |d min clearance|, |d max tip| over the whole run
+    min_speed_up: float = 1.3  # pass-1 CPU with stops, round reference / candidate
 
 
-BARS = Bars()
+@dataclass(frozen=True)
+class Round:
+    """One round of the level search: a reference level, candidates, the speed bar.
+
+    The cheapest candidate passing every bar becomes the screening level (else the reference stays).
+    """
+
+    reference: MemberModel
+    candidates: tuple[MemberModel, ...]
+    bars: Bars
+
+
+#: The rounds, each with bars fixed before its runs (round 2's on the team board at 20:31 UTC,
+#: after round 1 had picked :data:`CHEAPER`). 10 ms is 94 % of the 4-mode RK4 limit (10.7 ms).
+ROUNDS: tuple[Round, ...] = (
+    Round(SHIPPED, (CHEAPER,), Bars()),
+    Round(CHEAPER, (MemberModel(6, 5e-3, 6), MemberModel(4, 1e-2, 8), MemberModel(4, 1e-2, 6)),
+          Bars(min_speed_up=1.2)),
+)
+#: The outcome of :data:`ROUNDS` (docs/validation.md): the level of
+#: :data:`~blade_strike_ros.analysis.screening.SCREEN_LEVELS` (a test keeps the two equal).
+CHOSEN = MemberModel(n_modes=4, dt_s=1e-2, aero_stations=6)
 
 
 def label(level: MemberModel) -> str:
@@ -181,10 +202,11 @@ def pass1_cpu(rotor: RotorConfig, levels: tuple[MemberModel, ...], band_m: float
     return best
 
 
-def study(band_m: float = 0.02, levels: tuple[MemberModel, ...] = (SHIPPED, CHEAPER)) -> dict[str, Any]:
-    """Run every case on the full model and each level; errors per case, speed, bars."""
+def study(band_m: float = 0.02, rounds: tuple[Round, ...] = ROUNDS) -> dict[str, Any]:
+    """Run every case on the full model and each level of ``rounds``; errors per case, speed, verdicts."""
     from blade_strike_ros.analysis.cases import EnvelopeCase, EnvelopeSetup, run_envelope_case
 
+    levels = tuple(dict.fromkeys(lv for r in rounds for lv in (r.reference, *r.candidates)))
     rotor = load_rotor_config(resolve_resource(ROTOR_FILE))
     criterion = float(rotor.strike.clearance_criterion_m)
     start = time.process_time()
@@ -202,36 +224,54 @@ def study(band_m: float = 0.02, levels: tuple[MemberModel, ...] = (SHIPPED, CHEA
         rows.append(row)
     study_cpu = time.process_time() - start
     cpu = pass1_cpu(rotor, levels, band_m)
-    shipped = label(levels[0])  # (the reference: the reduced ensemble member)
     verdicts: dict[str, Any] = {}
     for lv in levels:
         name = label(lv)
         errs = [r[name] for r in rows]
-        run_err = max(e["running_min_error_m"] for e in errs)
-        final = max(max(e["final_error_m"], e["tip_error_m"]) for e in errs)
-        speed_up = cpu[shipped] / cpu[name]
-        stop_ok = run_err <= BARS.running_min_m
-        ok = stop_ok and (name == shipped or (final <= BARS.final_m and speed_up >= BARS.min_speed_up))
+        safe_big = [e for r, e in zip(rows, errs) if e["clearance_error_m"] > 0.05 and r["full_min_clearance_m"] > criterion]
+        stopped = [e["stops_at_s"] for e in errs if e["stops_at_s"] is not None]
         verdicts[name] = {
-            "running_min_error_max_m": run_err,
+            "running_min_error_max_m": max(e["running_min_error_m"] for e in errs),
             "clearance_error_max_m": max(e["clearance_error_m"] for e in errs),
             "clearance_error_p99_m": float(np.percentile([e["clearance_error_m"] for e in errs], 99)),
-            "final_error_max_m": final, "stops": sum(1 for e in errs if e["stops_at_s"] is not None),
-            "clearance_error_over_5cm": sum(1 for e in errs if e["clearance_error_m"] > 0.05),
-            "clearance_error_over_5cm_safe_times_s": [
-                round(e["clearance_error_at_s"], 2) for r, e in zip(rows, errs)
-                if e["clearance_error_m"] > 0.05 and r["full_min_clearance_m"] > criterion],
-            "clearance_error_over_5cm_safe_min_above_min_m": min(
-                [e["full_clearance_there_above_min_m"] for r, e in zip(rows, errs)
-                 if e["clearance_error_m"] > 0.05 and r["full_min_clearance_m"] > criterion] or [math.nan]),
-            "clearance_error_over_5cm_unsafe": sum(1 for r, e in zip(rows, errs) if e["clearance_error_m"] > 0.05
-                                                   and not r["full_min_clearance_m"] > criterion),
+            "final_error_max_m": max(max(e["final_error_m"], e["tip_error_m"]) for e in errs),
+            "stops": len(stopped), "median_stop_s": float(np.median(stopped)) if stopped else math.nan,
             "unsound_stops": sum(1 for e in errs if e["unsound"]),
-            "median_stop_s": float(np.median([e["stops_at_s"] for e in errs if e["stops_at_s"] is not None] or [math.nan])),
-            "pass1_cpu_s": cpu[name], "speed_up_vs_shipped": speed_up, "stop_bar_passed": stop_ok, "passes": ok}
-    return {"band_m": band_m, "criterion_m": criterion, "bars": dataclasses.asdict(BARS), "cases": len(rows),
-            "levels": [label(lv) for lv in levels], "shipped": shipped, "rows": rows, "verdicts": verdicts,
-            "chunked_vs_whole_max_m": chunked_vs_whole, "study_cpu_s": study_cpu}
+            "clearance_error_over_5cm": sum(1 for e in errs if e["clearance_error_m"] > 0.05),
+            "clearance_error_over_5cm_unsafe": sum(1 for e in errs if e["clearance_error_m"] > 0.05) - len(safe_big),
+            "clearance_error_over_5cm_safe_times_s": [round(e["clearance_error_at_s"], 2) for e in safe_big],
+            "clearance_error_over_5cm_safe_min_above_min_m": min(
+                [e["full_clearance_there_above_min_m"] for e in safe_big] or [math.nan]),
+            "pass1_cpu_s": cpu[name]}
+    round_rows, chosen = choose(rounds, verdicts)
+    return {"band_m": band_m, "criterion_m": criterion, "cases": len(rows), "levels": [label(lv) for lv in levels],
+            "shipped": label(rounds[0].reference), "rounds": round_rows, "chosen": chosen, "rows": rows,
+            "verdicts": verdicts, "chunked_vs_whole_max_m": chunked_vs_whole, "study_cpu_s": study_cpu}
+
+
+def choose(rounds: tuple[Round, ...], verdicts: dict[str, Any]) -> tuple[list[dict[str, Any]], str]:
+    """Each round's candidates judged against its bars (``verdicts`` per level label: the
+    running-minimum and whole-run errors, ``pass1_cpu_s``); returns the rounds' rows and the
+    level chosen: the cheapest passer of the last round that had one, else the first reference.
+    """
+    rows: list[dict[str, Any]] = []
+    chosen = label(rounds[0].reference)
+    for r in rounds:
+        ref = label(r.reference)
+        results: list[dict[str, Any]] = []
+        passed: list[str] = []
+        for lv in r.candidates:
+            v = verdicts[label(lv)]
+            speed_up = verdicts[ref]["pass1_cpu_s"] / v["pass1_cpu_s"]
+            ok = (v["running_min_error_max_m"] <= r.bars.running_min_m and v["final_error_max_m"] <= r.bars.final_m
+                  and speed_up >= r.bars.min_speed_up)
+            results.append({"level": label(lv), "speed_up": speed_up, "passes": ok})
+            if ok:
+                passed.append(label(lv))
+        if passed:
+            chosen = min(passed, key=lambda name: verdicts[name]["pass1_cpu_s"])
+        rows.append({"reference": ref, "bars": dataclasses.asdict(r.bars), "candidates": results, "chosen": chosen})
+    return rows, chosen
 
 
 BEGIN, END = "<!-- screen-trajectory:begin -->", "<!-- screen-trajectory:end -->"
@@ -240,7 +280,13 @@ BEGIN, END = "<!-- screen-trajectory:begin -->", "<!-- screen-trajectory:end -->
 def section_markdown(data: dict[str, Any]) -> str:
     """The markdown section of the study."""
     mm = 1e3
-    b = data["bars"]
+
+    def envelope(r: dict[str, Any]) -> bool:
+        return str(r["case"]).startswith("envelope")
+
+    def near(r: dict[str, Any]) -> bool:
+        return abs(r["full_min_clearance_m"] - data["criterion_m"]) < 0.3
+
     lines = [BEGIN, "## Screening levels: the clearance trajectory (envelope --screen)", "",
              "Pass 1 of `blade-strike envelope --screen` stops a case on the screening level once its running "
              "minimum clearance is at or below the criterion minus the band (stop checks every "
@@ -250,29 +296,35 @@ def section_markdown(data: dict[str, Any]) -> str:
              "measures that error at every check, not only the whole run's minimum, and the instantaneous "
              "clearance (strike deflection minus the worst blade's downward tip deflection) at every 10-ms "
              f"profile sample, on {data['cases']} cases (the 264 baseline-envelope cases and the "
-             "deterministic cases of the member-model study). Bars fixed before the comparison: running-minimum "
-             f"error <= {b['running_min_m'] * mm:g} mm at every check of every case; a level other than the "
-             f"reduced member also whole-run minimum clearance and maximum tip deflection within "
-             f"{b['final_m'] * mm:g} mm and pass 1 >= {b['min_speed_up']:g}x cheaper (CPU, with stops, "
-             f"band {data['band_m'] * mm:g} mm).", "",
+             "deterministic cases of the member-model study; pass-1 CPU: the baseline envelope with stops, "
+             f"band {data['band_m'] * mm:g} mm, one process). Levels were searched in rounds, each with its bars "
+             "fixed before its runs: the cheapest candidate passing every bar of a round becomes the level.", "",
              "| level | running-min error max [mm] | clearance error max / p99 of cases [mm] | whole-run max "
-             "[mm] | cases stopped (median time) | unsound stops | pass-1 CPU [s] | vs reduced member | passes |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "[mm] | cases stopped (median time) | unsound stops | pass-1 CPU [s] |",
+             "|---|---|---|---|---|---|---|"]
     for name in data["levels"]:
         v = data["verdicts"][name]
         role = (" (reduced ensemble member, pass 1 in session 10)" if name == data["shipped"] else
-                " (candidate; the `--screen` level if it passes)")
+                " (**the `--screen` level**)" if name == data["chosen"] else "")
         lines.append(f"| {name}{role} | "
                      f"{v['running_min_error_max_m'] * mm:.2f} | {v['clearance_error_max_m'] * mm:.1f} / "
                      f"{v['clearance_error_p99_m'] * mm:.1f} | {v['final_error_max_m'] * mm:.2f} | "
-                     f"{v['stops']} ({v['median_stop_s']:.2f} s) | {v['unsound_stops']} | {v['pass1_cpu_s']:.2f} | "
-                     f"{v['speed_up_vs_shipped']:.2f}x | {'yes' if v['passes'] else 'no'} |")
+                     f"{v['stops']} ({v['median_stop_s']:.2f} s) | {v['unsound_stops']} | {v['pass1_cpu_s']:.2f} |")
+    lines += ["", "| round | reference | bars (running min; whole run; pass-1 speed-up) | candidate: speed-up, "
+              "passes | chosen |", "|---|---|---|---|---|"]
+    for k, r in enumerate(data["rounds"], 1):
+        b = r["bars"]
+        lines.append(f"| {k} | {r['reference']} | <= {b['running_min_m'] * mm:g} mm; <= {b['final_m'] * mm:g} mm; "
+                     f">= {b['min_speed_up']:g}x | " + "; ".join(
+                         f"{c['level']}: {c['speed_up']:.2f}x, {'yes' if c['passes'] else 'no'}" for c in r["candidates"])
+                     + f" | {r['chosen']} |")
+    lines.append("")
     worst: dict[str, dict[str, Any]] = {}
     for name in data["levels"]:
         for r in data["rows"]:
             if name not in worst or r[name]["running_min_error_m"] > worst[name][name]["running_min_error_m"]:
                 worst[name] = r
-    lines += ["", "Largest running-minimum error per level: " + "; ".join(
+    lines += ["Largest running-minimum error per level: " + "; ".join(
         f"{name}: {worst[name]['case']} ({worst[name][name]['running_min_error_m'] * mm:.2f} mm, full-model minimum "
         f"{worst[name]['full_min_clearance_m']:.3f} m)" for name in data["levels"]) + ".",
         "",
@@ -286,10 +338,20 @@ def section_markdown(data: dict[str, Any]) -> str:
             if data["verdicts"][name]["clearance_error_over_5cm_safe_times_s"]) + "; in the strike cases in the blades' "
         "bouncing on the stops: events a step apart shift the motion briefly. What the stop uses, the running "
         "minimum, stays close, and the bar is on it; a rule on the instantaneous clearance would not be sound.",
+        "- Where the errors sit: " + "; ".join(
+            f"{name}: running minimum within {_worst(data, name, envelope) * mm:.2f} mm on the 264 envelope cases "
+            f"and {_worst(data, name, near) * mm:.2f} mm on the {sum(1 for r in data['rows'] if near(r))} cases within 30 cm "
+            "of the criterion" for name in (data["shipped"], data["chosen"])) + "; the largest errors are in the run-downs "
+        "(and in strike cases far below the criterion, where only the stop uses the level).",
         f"- The chunked runs equal the one-piece runs: largest difference of the whole-run minimum "
         f"{data['chunked_vs_whole_max_m']:.1e} m.",
         f"- Study CPU (trajectories): {data['study_cpu_s']:.0f} s on one core.", "", END]
     return "\n".join(lines) + "\n"
+
+
+def _worst(data: dict[str, Any], name: str, keep: Any) -> float:
+    """Largest running-minimum error of level ``name`` over the rows ``keep`` selects [m]."""
+    return max((r[name]["running_min_error_m"] for r in data["rows"] if keep(r)), default=math.nan)
 
 
 def _span(times: list[float]) -> str:
