@@ -271,7 +271,7 @@ def run(args: argparse.Namespace) -> int:
         "turbulence": None if turbulence is None else turbulence.describe(),
         "stop_when_unsafe": args.stop_when_unsafe,
         "screen": None if screened is None else {
-            "band_m": screened.band_m, "reduced_setup_id": screen_id, "stop_below_criterion_minus_band": stop,
+            "band_m": screened.band_m, "reduced_setup_id": screen_id, "stop_below_criterion_minus_band": screened.stop,
             "reduced_model": dataclasses.asdict(screen_level(settings.aero_model)[0]),
             "validated_bound_m": REDUCED_CLEARANCE_BOUND_M,
             "validation": "docs/validation.md, sections Screening levels: the clearance trajectory (quasi-steady) "
