@@ -235,3 +235,38 @@ def test_member_laws_share_the_state_and_the_oracle_continues_the_truths_process
     assert s["cases"] == 1 and s["mean"] == pytest.approx(sum(x) / 4)
     assert s["contact"] == pytest.approx(sum(v <= 0.0 for v in x) / 4)
     assert skill.member_law_summary([row], "O", "disengage") == {}
+
+
+def _spread_row(name, centre, truth, offset_kn=-10.0):
+    members = [centre, centre - 0.2, centre + 0.2, centre - 0.1, centre + 0.1, centre - 0.15,
+               centre + 0.15, centre]
+    return {**_member_row(members, truth), "case": name, "intensity": 0.15, "offset_kn": offset_kn}
+
+
+def test_risk_trade_off_moves_each_case_where_its_probability_crosses_the_level():
+    """Lowering max_risk = decision_quantile: a case below the criterion stops being a missed alarm,
+    and a safe case becomes a false alarm, exactly when the level drops below its P (the two
+    ensemble tests are one), while P and so the Brier score stay."""
+    cfg = skill._config()
+    rows = [_spread_row("miss", 0.50, 0.10), _spread_row("near", 0.55, 0.15),
+            _spread_row("safe", 0.60, 0.60), _spread_row("far", 0.70, 0.90, offset_kn=-5.0)]
+    p = {r["case"]: skill.redecide(r, cfg)["probability_below"] for r in rows}
+    levels = (0.1, 0.07, 0.05, 0.04, 0.03, 0.01)
+    # the rows straddle the levels (else the test would not test the crossing)
+    assert 0.07 < p["miss"] < 0.1 and 0.04 < p["near"] < 0.05 and 0.03 < p["safe"] < 0.04
+    out = skill.risk_trade_off(rows, cfg, levels)
+    assert [t["level"] for t in out] == list(levels)
+    for t in out:
+        lv = t["level"]
+        assert t["missed"] == sum(p[c] <= lv for c in ("miss", "near"))
+        assert t["false"] == sum(p[c] > lv for c in ("safe", "far"))
+        assert {c for c, *_ in t["missed_cases"]} == {c for c in ("miss", "near") if p[c] <= lv}
+        assert (t["truly_safe"], t["band"]) == (2, 3)
+        assert t["brier"] == pytest.approx(out[0]["brier"])
+        assert t["expected_missed"] == pytest.approx(sum(v for v in p.values() if v <= lv))
+    # availability (GO) and the goal band's GO/CAUTION only fall as the level drops
+    assert all(a["go_of_safe"] >= b["go_of_safe"] and a["band_go"] >= b["band_go"]
+               for a, b in zip(out, out[1:]))
+    assert out[0]["band_go"] == 3 and out[-1]["go_of_safe"] < out[0]["go_of_safe"]
+    with pytest.raises(ValueError, match="level"):
+        skill.risk_trade_off(rows, cfg, (0.6,))

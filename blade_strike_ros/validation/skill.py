@@ -1108,6 +1108,102 @@ def _history_length_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
 RISK_LEVELS = (0.1, 0.125, 0.15, 0.2)
 
 
+#: Risk levels of the trade-off study downward (session 11; ``max_risk`` = ``decision_quantile``,
+#: re-decided from the stored members; the shipped level first).
+RISK_LEVELS_DOWN = (0.1, 0.07, 0.05, 0.04, 0.03)
+#: Other member draws of the shipped advisor on the same 216 cases and truths
+#: (``--ensemble-seed S``, own caches): ``(seed, cache)``, shown when complete.
+DRAW_STUDIES = ((1, "docs/data/skill_s11_seed1.jsonl"),)
+
+
+def risk_trade_off(rows: list[dict[str, Any]], cfg: Any,
+                   levels: tuple[float, ...] = RISK_LEVELS_DOWN) -> list[dict[str, Any]]:
+    """The stored cases re-decided (:func:`redecide`) at each risk level, ``max_risk`` =
+    ``decision_quantile`` = level (the two ensemble tests stay one: the Student-t's
+    P(below criterion) exceeds the level exactly when its level-quantile is below the
+    criterion), every other setting of ``cfg`` kept.
+
+    Returns
+    -------
+    list of dict
+        Per level: ``level``, ``missed`` and ``false`` alarms (:func:`_score`), ``go_of_safe`` of
+        ``truly_safe`` (availability), ``band_go`` of ``band`` (GO or CAUTION in the goal band,
+        :func:`goal_band_row`), ``brier`` (of the ensemble P, which the level does not change) and
+        ``missed_cases`` (name, advice, P, truth) and ``expected_missed``: the advisor's own P summed over
+        the cases it advises GO or CAUTION, the missed alarms it expects per run if P is calibrated.
+    """
+    out = []
+    for level in levels:
+        if not 0.0 <= level <= 0.5:
+            raise ValueError(f"risk_trade_off: level {level!r}, expected [0, 0.5] (max_risk and decision_quantile)")
+        dec = _with_rule(rows, cfg.with_values({"max_risk": level, "decision_quantile": level}))
+        sc = _score(dec, "advice")
+        band = [r for r in dec if goal_band_row(r)]
+        missed = [(r["case"], r["advice"], r["probability_below"], r["truth_min_clearance_m"])
+                  for r in dec if r["case"] in sc["missed_cases"]]
+        out.append({"level": level, "missed": sc["missed"], "false": sc["false"],
+                    "go_of_safe": sc["go_of_safe"], "truly_safe": sc["truly_safe"],
+                    "band_go": sum(r["advice"] in ("GO", "CAUTION") for r in band), "band": len(band),
+                    "brier": _brier(dec, "ensemble"), "missed_cases": missed,
+                    "expected_missed": float(sum(_probability(r, "ensemble") for r in dec
+                                                 if r["advice"] in ("GO", "CAUTION")))})
+    return out
+
+
+def _stored_draws(rows: list[dict[str, Any]]) -> list[tuple[str, str, list[dict[str, Any]]]]:
+    """The shipped run and the complete stored draws of :data:`DRAW_STUDIES` (label, cache, rows)."""
+    draws = [(f"{_config().ensemble_seed} (shipped)", "docs/data/skill_cases.jsonl", rows)]
+    for seed, path in DRAW_STUDIES:
+        if not Path(path).exists():
+            continue
+        data = list(_load_cache(Path(path), _fingerprints(None, seed)).values())
+        if len(data) == len(rows):
+            draws.append((str(seed), path, sorted(data, key=lambda r: r["case"])))
+    return draws
+
+
+def _risk_trade_off_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
+    """The miss / availability trade-off of lower risk levels on every stored draw."""
+    draws = _stored_draws(rows)
+    out = ["## Risk level downward: missed alarms against availability (session 11)", "",
+           "The same cases re-decided from the stored members (`risk_trade_off`, no new model runs) with "
+           "`max_risk` = `decision_quantile` lowered from the shipped level, on every stored member draw of "
+           "the shipped advisor (`--ensemble-seed S`: other members, the same cases and truths):", "",
+           "| draw (`ensemble_seed`) | cache | risk level | missed alarms | false alarms | GO/CAUTION in the "
+           "goal band | availability (safe advised GO) | Brier | expected missed alarms (sum of P advised GO/CAUTION) "
+           "| missed cases (advice, P, truth) |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    table = {}
+    for label, path, data in draws:
+        table[label] = risk_trade_off(data, cfg)
+        for t in table[label]:
+            cases = "; ".join(f"`{c}` ({a}, {p:.3f}, {x:.3f} m)" for c, a, p, x in t["missed_cases"]) or "-"
+            out.append(f"| {label} | `{path}` | {t['level']:g}{' (shipped)' if t['level'] == cfg.max_risk else ''} "
+                       f"| **{t['missed']}** | {t['false']} | {t['band_go']}/{t['band']} = "
+                       f"{100 * t['band_go'] / max(t['band'], 1):.0f} % | {t['go_of_safe']}/{t['truly_safe']} = "
+                       f"{100 * t['go_of_safe'] / max(t['truly_safe'], 1):.0f} % | {t['brier']:.3f} | "
+                       f"{t['expected_missed']:.2f} | {cases} |")
+    clean = [lv for lv in RISK_LEVELS_DOWN
+             if all(next(t for t in ts if t["level"] == lv)["missed"] == 0 for ts in table.values())]
+    verdict = (f"Levels with 0 missed alarms on all {len(draws)} draws: "
+               + ", ".join(f"{lv:g}" for lv in clean) if clean else
+               f"No level of {', '.join(f'{lv:g}' for lv in RISK_LEVELS_DOWN)} has 0 missed alarms on all "
+               f"{len(draws)} draws")
+    top = RISK_LEVELS_DOWN[0]
+    expected = "; ".join(
+        f"draw {label}: " + ", ".join(f"{t['expected_missed']:.2f} at {t['level']:g} ({t['missed']} observed)"
+                                      for t in ts if t["level"] in (top, *(clean[:1] or [cfg.max_risk])))
+        for label, ts in table.items())
+    out += ["", verdict + ". A lower level only turns GO into CAUTION and CAUTION into NO-GO (P and the "
+            "members are the same, so the Brier score is too); each missed case leaves when the level drops "
+            "below its P. The advisor's own P summed over the cases it advises GO or CAUTION is the number of "
+            "missed alarms it expects per run if P is calibrated (the reliability bins above): " + expected
+            + f". At a risk level of {top:g} about {np.mean([ts[0]['expected_missed'] for ts in table.values()]):.1f} "
+            f"missed alarms in {len(rows)} cases are the rule working as stated, not a fault; 0 missed alarms as a goal asks for a level whose expected count is well below 1, and even "
+            "then a run without any miss is likely, not certain (about exp(-expected)).", ""]
+    return out
+
+
 def withheld_reasons(rows: list[dict[str, Any]]) -> dict[str, int]:
     """Why the goal band's cases were not advised GO or CAUTION: the rule that decided each.
 
@@ -1146,8 +1242,9 @@ def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
            f"truly at or above the criterion: {sum(not _is_below(r) for r in band)}), "
            f"{sum(r['advice'] in ('GO', 'CAUTION') for r in band)} are advised GO or CAUTION; the others by "
            "rule: " + ", ".join(f"{k} {v}" for k, v in why.items()) + ". With the shipped `decision_quantile` "
-           "= `max_risk` (0.1) the two ensemble tests are one (the Student-t's P(below criterion) exceeds 0.1 "
-           "exactly when its 10 % quantile is below the criterion), so raising `max_risk` alone frees nothing. "
+           f"= `max_risk` ({cfg.max_risk:g}) the two ensemble tests are one (the Student-t's P(below criterion) "
+           f"exceeds {cfg.max_risk:g} exactly when its {100 * cfg.decision_quantile:g} % quantile is below the "
+           "criterion), so raising `max_risk` alone frees nothing. "
            f"In {far} of the {len(members)} withheld cases some random member is below the criterion, in "
            f"{contact} a member or branch run reaches contact: one far member of 7 widens the Student-t and "
            "lifts the contact guard ((k + 1/2) / (N + 1) = 0.167 for one member at contact). Not the history "
@@ -1159,7 +1256,7 @@ def _withholding_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
            "| GO/CAUTION in the goal band | safe cases advised GO |", "|---|---|---|---|---|"]
     runs = [(HISTORY_S, rows)] + [(h, d) for h, _, d in _stored_history_runs()]
     for hist, data in runs:
-        for level in RISK_LEVELS:
+        for level in sorted({cfg.max_risk, *RISK_LEVELS}):
             dec = _with_rule(data, cfg.with_values({"max_risk": level, "decision_quantile": level}))
             b = [r for r in dec if goal_band_row(r)]
             safe = [r for r in dec if r["truth_min_clearance_m"] >= r["criterion_m"] + r["margin_m"]]
@@ -1414,7 +1511,8 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
               "bins, how many have their observed frequency inside the binomial 90 % interval "
               "(with 4 bins, one miss in three studies is expected from chance alone).", "",
               "| rule | half | missed alarms | false alarms | availability | Brier | "
-              "calibrated bins | truths (limited at contact) below the decision quantile (target 10 %) |",
+              "calibrated bins | truths (limited at contact) below the decision quantile (target "
+              f"{100 * cfg.decision_quantile:g} %) |",
               "|---|---|---|---|---|---|---|---|"]
     rows_shipped = rows
     for label, tail, lam, dlt in variants:
@@ -1500,6 +1598,7 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
     lines += _member_law_lines(cfg)
     lines += _history_length_lines(recorded, cfg)
     lines += _withholding_lines(recorded, cfg)
+    lines += _risk_trade_off_lines(recorded, cfg)
     lines += _history_lines(recorded, cfg)
     lines += [
               "## Availability per speed band (GO or CAUTION, all truths)", "",
