@@ -1194,13 +1194,14 @@ def _risk_trade_off_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
         f"draw {label}: " + ", ".join(f"{t['expected_missed']:.2f} at {t['level']:g} ({t['missed']} observed)"
                                       for t in ts if t["level"] in (top, *(clean[:1] or [cfg.max_risk])))
         for label, ts in table.items())
+    mean_top = float(np.mean([ts[0]["expected_missed"] for ts in table.values()]))
     out += ["", verdict + ". A lower level only turns GO into CAUTION and CAUTION into NO-GO (P and the "
             "members are the same, so the Brier score is too); each missed case leaves when the level drops "
             "below its P. The advisor's own P summed over the cases it advises GO or CAUTION is the number of "
             "missed alarms it expects per run if P is calibrated (the reliability bins above): " + expected
-            + f". At a risk level of {top:g} about {np.mean([ts[0]['expected_missed'] for ts in table.values()]):.1f} "
-            f"missed alarms in {len(rows)} cases are the rule working as stated, not a fault; 0 missed alarms as a goal asks for a level whose expected count is well below 1, and even "
-            "then a run without any miss is likely, not certain (about exp(-expected)).", ""]
+            + f". At a risk level of {top:g} about {mean_top:.1f} missed alarms in {len(rows)} cases are the "
+            "rule working as stated, not a fault; 0 missed alarms as a goal asks for a level whose expected "
+            "count is well below 1, and even then a run without any miss is likely, not certain (about exp(-expected)).", ""]
     return out
 
 
