@@ -30,8 +30,8 @@ advisor:
     ensemble_parameter_draws: point    # point (mean, sigma about the estimates, T held) | posterior (mean, sigma, T per axis from the window's posterior; docs/skill.md)
     ensemble_member_sampling: antithetic  # independent | antithetic (pairs of members with mirrored gusts and mean/sigma offsets, mean offsets stratified; docs/skill.md)
     ensemble_member_start: stationary  # stationary (a fresh stationary draw) | present (each member's gusts continue from the newest wind sample; docs/skill.md: measured, not shipped)
-    max_risk: 0.1                      # GO only if P(clearance < criterion) <= this [0, 0.5]
-    decision_quantile: 0.1             # quantile of the members' minimum clearance decided on and published [0, 0.5]
+    max_risk: 0.04                     # GO only if P(clearance < criterion) <= this [0, 0.5]
+    decision_quantile: 0.04            # quantile of the members' minimum clearance decided on and published [0, 0.5]
     ensemble_tail: student-t           # student-t (predictive t of the member minima) | count ((k + 1/2) / (N + 1), empirical quantile)
     ensemble_spread_inflation: 1.0     # lambda on the predictive spread (student-t) [1, 5]; docs/skill.md says how it was chosen
     ensemble_location_shift: 0.11      # delta: predictive location down by delta member sd (student-t) [0, 3]; fitted on the odd-seed skill cases (docs/skill.md)

@@ -105,8 +105,11 @@ def test_redecide_applies_the_shipped_tail_and_decision_to_the_members():
     assert d["probability_below"] == pytest.approx(est.probability_below)
     assert d["ensemble_quantile_m"] == pytest.approx(est.quantile_clearance_m)
     assert d["advice"] == "NO-GO" and est.probability_below > cfg.max_risk
-    # the count on the same members says GO (no member below): the tail matters
-    assert skill.redecide(wide, cfg, tail="count")["advice"] in ("GO", "CAUTION")
+    # the count on the same members says GO (no member below): the tail matters (at a level above
+    # the count's floor (0 + 1/2) / (5 + 1) = 0.083 of 5 members; below it the count never allows GO)
+    at10 = cfg.with_values({"max_risk": 0.1, "decision_quantile": 0.1})
+    assert skill.redecide(wide, at10, tail="count")["advice"] in ("GO", "CAUTION")
+    assert skill.redecide(wide, at10)["advice"] == "NO-GO"
     narrow = _member_row([1.0, 1.02, 0.98, 1.01, 0.99, 1.0], 1.0)
     assert skill.redecide(narrow, cfg)["advice"] == "GO"
     # a current clearance below the criterion decides, as in the advisor

@@ -160,9 +160,9 @@ PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
                   "conditional law of the Markov process, relaxing to the member's mean over "
                   "its time scale; docs/skill.md: measured, not shipped)",
                   choices=MEMBER_START),
-    ParameterSpec("max_risk", "double", 0.1,
+    ParameterSpec("max_risk", "double", 0.04,
                   "largest estimated P(clearance < criterion) that still allows GO", 0.0, 0.5),
-    ParameterSpec("decision_quantile", "double", 0.1,
+    ParameterSpec("decision_quantile", "double", 0.04,
                   "quantile of the members' minimum clearance decided on (and published)",
                   0.0, 0.5),
     ParameterSpec("ensemble_tail", "string", "student-t",
@@ -305,8 +305,8 @@ class AdvisorConfig:
     ensemble_parameter_draws: str = "point"
     ensemble_member_sampling: str = "antithetic"
     ensemble_member_start: str = "stationary"
-    max_risk: float = 0.1
-    decision_quantile: float = 0.1
+    max_risk: float = 0.04
+    decision_quantile: float = 0.04
     ensemble_tail: str = "student-t"
     ensemble_spread_inflation: float = 1.0
     ensemble_location_shift: float = 0.11

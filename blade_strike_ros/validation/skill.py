@@ -1079,6 +1079,7 @@ def _history_length_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
     out = ["## History before the rotor start (a study; the goal band only)", "",
            "The same 36 goal-band cases (15 % turbulence, >= 10 kn below the steady limit) with "
            "more inputs before the rotor start (`--history-s S --goal-band`, shipped advisor; "
+           f"re-decided at `max_risk` = `decision_quantile` {cfg.max_risk:g}, the level of the study; "
            "`statistics_window_s` 120 s): the longer history changes the wind draws, so the "
            "truths are other draws of the same statistics, not the same truths.", "",
            "| history | cache | GO/CAUTION engagements | GO/CAUTION disengagements | all | truths below "
@@ -1111,6 +1112,10 @@ RISK_LEVELS = (0.1, 0.125, 0.15, 0.2)
 #: Risk levels of the trade-off study downward (session 11; ``max_risk`` = ``decision_quantile``,
 #: re-decided from the stored members; the shipped level first).
 RISK_LEVELS_DOWN = (0.1, 0.07, 0.05, 0.04, 0.03)
+#: The risk level (``max_risk`` = ``decision_quantile``) at which sessions 6-11 judged their studies
+#: (shipped until session 11): the report's sections on those studies re-decide at it, so that
+#: their text stays true; the scores, the goal summary and the risk-level tables use the shipped one.
+STUDY_RISK_LEVEL = 0.1
 #: Other member draws of the shipped advisor on the same 216 cases and truths
 #: (``--ensemble-seed S``, own caches): ``(seed, cache)``, shown when complete.
 DRAW_STUDIES = ((1, "docs/data/skill_s11_seed1.jsonl"),)
@@ -1201,7 +1206,16 @@ def _risk_trade_off_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
             "missed alarms it expects per run if P is calibrated (the reliability bins above): " + expected
             + f". At a risk level of {top:g} about {mean_top:.1f} missed alarms in {len(rows)} cases are the "
             "rule working as stated, not a fault; 0 missed alarms as a goal asks for a level whose expected "
-            "count is well below 1, and even then a run without any miss is likely, not certain (about exp(-expected)).", ""]
+            "count is well below 1, and even then a run without any miss is likely, not certain (about exp(-expected)).",
+            ""]
+    if clean and cfg.max_risk == max(clean):
+        out += [f"Shipped since session 11: {cfg.max_risk:g}, the highest level with 0 missed alarms on every stored "
+                f"draw (the rule was set before the second draw was run: a default change only for a level with 0 "
+                f"missed alarms on both). It costs availability on every draw (the table); the goal band's 90 % is "
+                f"further away, and the miss-free record of a draw is a sample, not a bound. The sections on the "
+                f"earlier studies (the session-9 diagnosis, the history study, 'What made the members optimistic', "
+                f"the ensemble size) re-decide at {STUDY_RISK_LEVEL:g}, the level they were judged at, so that "
+                f"their text stays true.", ""]
     return out
 
 
@@ -1567,7 +1581,7 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
             f"{_kind_bins(per_kind, 'engage')}/{len(BINS)} and "
             f"{_kind_bins(per_kind, 'disengage')}/{len(BINS)}), but the larger engagement delta "
             "also lowers every engagement's quantile, and GO/CAUTION at 15 % turbulence >= 10 kn "
-            f"below the limit falls to {_goal_text(per_kind)} (shipped: {_goal_text(rows_shipped)}; "
+            f"below the limit is {_goal_text(per_kind)} (shipped: {_goal_text(rows_shipped)}; "
             "goal 90 %): a location shift moves the cases far from the limit as much as the "
             "mid-range ones it is fitted on, so it is not shipped.")
     lines += ["", "The droop-stop extension guard (`advisory/tail.marginal_extension`; each "
@@ -1596,11 +1610,13 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
               "The rest of the optimism that the location shift delta absorbed was the member "
               "draw shared by all cases (next section).", ""]
     lines += _sampling_lines(recorded, sorted(study_rows or [], key=lambda r: r["case"]))
-    lines += _member_law_lines(cfg)
-    lines += _history_length_lines(recorded, cfg)
+    # the studies of sessions 6-11 re-decided at the risk level they were judged at (their text)
+    then = cfg.with_values({"max_risk": STUDY_RISK_LEVEL, "decision_quantile": STUDY_RISK_LEVEL})
+    lines += _member_law_lines(then)
+    lines += _history_length_lines(recorded, then)
     lines += _withholding_lines(recorded, cfg)
     lines += _risk_trade_off_lines(recorded, cfg)
-    lines += _history_lines(recorded, cfg)
+    lines += _history_lines(recorded, then)
     lines += [
               "## Availability per speed band (GO or CAUTION, all truths)", "",
               "Bands by the offset from the steady limit of the case's direction and kind.", "",
@@ -1669,7 +1685,7 @@ def write_report(rows: list[dict[str, Any]], out: Path, wall_s: float, limits: d
               f"a case on the shared 2-core machine); {wall_s:.0f} s in this run ({workers} "
               "worker(s)); results cached in `docs/data/skill_cases.jsonl` (a rerun resumes; "
               "`--fresh` recomputes; the decision settings are re-scored without a rerun).", ""]
-    lines += _size_study_lines(recorded, sorted(study_rows or [], key=lambda r: r["case"]), cfg)
+    lines += _size_study_lines(recorded, sorted(study_rows or [], key=lambda r: r["case"]), then)
     current = files_sha()
     stale = [r["case"] for r in rows if r.get("files_sha") != current]
     lines += [f"Rotor and ship files: sha {current}" + (
