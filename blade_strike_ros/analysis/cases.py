@@ -136,7 +136,10 @@ class EnvelopeSetup:
         if self.ship is not None:  # only when set: ids of steady, ship-less setups are unchanged
             data["ship"] = _plain(dataclasses.asdict(self.ship) | {"sources": None, "path": None})
         if self.turbulence is not None:
-            data["turbulence"] = _plain(dataclasses.asdict(self.turbulence))
+            cells = dataclasses.asdict(self.turbulence)
+            if cells.get("member_model") == "full":  # the default: ids of full-member cells stay valid
+                del cells["member_model"]
+            data["turbulence"] = _plain(cells)
         if self.stop_when_unsafe:  # only when set: its rows hold truncated maxima (ids of full sweeps unchanged)
             data["stop_when_unsafe"] = True
         if self.stop_margin_m:  # only when set (ids of plain stop sweeps unchanged)
@@ -213,9 +216,10 @@ class CaseResult:
         deflection at least this one).
     model
         The model that produced the case: ``"full"`` (the setup's own settings) or
-        ``"reduced"`` (the reduced member model of
-        :mod:`~blade_strike_ros.model.member_models`, pass 1 of a screened envelope,
-        :mod:`~blade_strike_ros.analysis.screening`).
+        ``"reduced"``: pass 1 of a screened envelope (its screening level,
+        :mod:`~blade_strike_ros.analysis.screening`), or an ensemble cell whose members ran on the
+        reduced member of :mod:`~blade_strike_ros.model.member_models`
+        (:attr:`TurbulentCells.member_model <blade_strike_ros.model.turbulent_runs.TurbulentCells>`).
     """
 
     speed_m_s: float
@@ -253,19 +257,36 @@ class CaseResult:
         return dataclasses.replace(self, min_clearance_m=clearance, safe=safe, strike=strike)
 
 
+def case_settings(setup: EnvelopeSetup, direction_rad: float) -> SimulationSettings:
+    """The settings a case's runs use: the setup's, with the gust of the case's airwake sector
+    (:attr:`EnvelopeSetup.ship`) and, for ensemble cells on the reduced member
+    (``setup.turbulence.member_model == "reduced"``), the reduced member's discretisation
+    (:func:`~blade_strike_ros.model.member_models.member_settings`; a :class:`ConfigError` where it
+    is not validated)."""
+    settings = setup.settings
+    if setup.ship is not None:
+        settings = dataclasses.replace(settings, gust=setup.ship.gust_for(direction_rad))
+    if setup.turbulence is not None and setup.turbulence.member_model == "reduced":
+        from blade_strike_ros.model.member_models import member_settings
+
+        settings = member_settings(settings, "reduced")[0]
+    return settings
+
+
 def run_envelope_case(case: EnvelopeCase, system: Any = None) -> CaseResult:
     """Run one envelope case: the transient along the profile in this wind over deck.
 
     Top-level and of plain data so process pools and Dask workers can pickle it. ``system``:
     a :class:`~blade_strike_ros.model.dynamics.ModalSystem` already built for the case's rotor
-    and settings (shared by :func:`~blade_strike_ros.analysis.execution.run_case_batch`).
+    and :func:`case_settings` (shared by :func:`~blade_strike_ros.analysis.execution.run_case_batch`).
+    An ensemble cell runs its members on :func:`case_settings` (its member model) and is marked
+    with that model (:attr:`CaseResult.model`).
     """
     start = time.perf_counter()
     setup = case.setup
     rotor = setup.rotor_config()
-    settings = setup.settings
-    if setup.ship is not None:
-        settings = dataclasses.replace(settings, gust=setup.ship.gust_for(case.direction_rad))
+    settings = case_settings(setup, case.direction_rad)
+    model = "full"
     if system is not None:
         rotor = system.rotor
     sim = BladeStrikeSimulator(rotor, settings, roll=setup.roll, system=system)
@@ -276,6 +297,7 @@ def run_envelope_case(case: EnvelopeCase, system: Any = None) -> CaseResult:
         from blade_strike_ros.model.turbulent_runs import run_cell
 
         clearance, tip = run_cell(sim, profile, wind, setup.turbulence, criterion)
+        model = setup.turbulence.member_model
         time_of_min = time_of_max = math.nan  # order statistics of the members: no single time
     else:
         sim.start_along(profile, wind)
@@ -295,6 +317,7 @@ def run_envelope_case(case: EnvelopeCase, system: Any = None) -> CaseResult:
         time_of_min_clearance_s=time_of_min,
         wall_time_s=time.perf_counter() - start,
         time_of_max_downward_s=time_of_max,
+        model=model,
     )
 
 

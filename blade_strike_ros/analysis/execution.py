@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from blade_strike_ros.analysis.cases import CaseResult, EnvelopeCase, judge, run_envelope_case
+from blade_strike_ros.analysis.cases import CaseResult, EnvelopeCase, case_settings, judge, run_envelope_case
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.environment import WindOverDeck
 from blade_strike_ros.model.simulator import BladeStrikeSimulator
@@ -48,9 +48,7 @@ def run_case_batch(cases: Sequence[EnvelopeCase]) -> list[CaseResult]:
     batches: dict[tuple[int, Any], list[int]] = {}
     for index, case in enumerate(cases):
         setup = case.setup
-        settings = setup.settings
-        if setup.ship is not None:
-            settings = dataclasses.replace(settings, gust=setup.ship.gust_for(case.direction_rad))
+        settings = case_settings(setup, case.direction_rad)
         key = (id(setup), settings)
         if key not in systems:
             systems[key] = build_modal_system(setup.rotor_config(), settings)

@@ -131,7 +131,8 @@ def screening_setup(setup: EnvelopeSetup, stop_band_m: float | None = None) -> E
         stability limit of its modes; (field ``screen_band``) a bad ``stop_band_m``.
     """
     if setup.turbulence is not None:
-        raise ConfigError("screen: steady cases only (the reduced model is not validated for --ensemble cells)",
+        raise ConfigError("screen: steady cases only (an --ensemble cell is not screened; its members run on "
+                          "the reduced member by --member-model)",
                           field="screen")
     if setup.stop_when_unsafe:
         raise ConfigError("screen: not with stop_when_unsafe (a truncated clearance cannot be screened)",

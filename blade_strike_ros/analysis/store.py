@@ -266,7 +266,7 @@ def read_cases_csv(path: str | Path, setup_id: str | Collection[str] | None = No
         if allowed is not None and row_setup not in allowed:
             raise ConfigError(
                 f"resume: {path} was written for another setup (setup_id {row_setup}, "
-                f"this run {' or '.join(sorted(allowed))}: config, profile, gust, roll, criterion, settings "
-                "or --screen differ); write to another cases file or do not resume", field="resume")
+                f"this run {' or '.join(sorted(allowed))}: config, profile, gust, roll, criterion, settings, "
+                "--member-model or --screen differ); write to another cases file or do not resume", field="resume")
         results.append(result)
     return results

@@ -16,7 +16,9 @@ case on a coarser screening level first (4 modes @ 10 ms, 6 stations for the qua
 sections; the reduced ensemble member for Leishman-Beddoes) and again on the full model those within
 ``--screen-band-mm`` of the criterion (:mod:`blade_strike_ros.analysis.screening`; each case's
 ``model`` says which model produced it); a reduced case stops once its clearance is at or below
-the criterion minus the band (truncated, unsafe) unless ``--screen-whole-runs``.
+the criterion minus the band (truncated, unsafe) unless ``--screen-whole-runs``. ``--ensemble N``
+cells run their members on ``--member-model`` (default ``auto``: the reduced member where it is
+validated, as ``simulate --ensemble``; each cell's ``model`` says which).
 """
 
 from __future__ import annotations
@@ -54,10 +56,16 @@ from blade_strike_ros.commands._environment_args import (
     ship_from_args,
 )
 from blade_strike_ros.commands._grid import ProgressBar, grid_from_options
-from blade_strike_ros.commands.simulate import add_model_args, add_turbulence_args, settings_from_args
+from blade_strike_ros.commands.simulate import (
+    add_member_model_arg,
+    add_model_args,
+    add_turbulence_args,
+    settings_from_args,
+)
 from blade_strike_ros.errors import ConfigError
 from blade_strike_ros.model.environment import ShipRoll
 from blade_strike_ros.model.member_models import REDUCED_CLEARANCE_BOUND_M
+from blade_strike_ros.model.member_models import describe as describe_members
 from blade_strike_ros.model.profiles import resolve_profile, truncate_profile
 from blade_strike_ros.model.rotor_config import load_rotor_config
 from blade_strike_ros.model.simulator import BladeStrikeSimulator
@@ -81,6 +89,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_ship_arg(p)
     add_gust_and_roll_args(p)
     add_turbulence_args(p)
+    add_member_model_arg(p, "members of the --ensemble cells")
     p.add_argument("--speeds-kn", default="10:60:5", help="WOD speeds [kn]: START:STOP:STEP or a list, 0..150")
     p.add_argument("--dirs-deg", default="0:345:15",
                    help="WOD directions [deg] (from, clockwise from the bow): START:STOP:STEP or a list")
@@ -117,11 +126,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def turbulent_cells_from_args(args: argparse.Namespace, ship):
+def turbulent_cells_from_args(args: argparse.Namespace, ship, member_model: str = "full"):
     """:class:`TurbulentCells` from ``--ensemble`` and the turbulence options (``None`` without ``--ensemble``).
 
     A cell is then safe when at most ``--max-risk`` of its members go below the criterion and
-    its mean-wind member does not (:meth:`EnsembleRun.decision_clearance_m`).
+    its mean-wind member does not (:meth:`EnsembleRun.decision_clearance_m`). ``member_model``:
+    the model its members run on, ``"full"`` or ``"reduced"`` (already resolved from
+    ``--member-model``, see :func:`member_model_from_args`).
     """
     if args.ensemble is None:
         return None
@@ -136,7 +147,21 @@ def turbulent_cells_from_args(args: argparse.Namespace, ship):
     stats = turbulence_from_args(args, deck, WindOverDeck(1.0, 0.0))  # validates; sigma scales with each cell
     ti = deck.turbulence.intensity if args.turbulence_intensity is None else args.turbulence_intensity
     return TurbulentCells(args.ensemble, args.seed, ti, stats.time_scale_s, stats.wander_sigma_rad,
-                          stats.wander_time_scale_s, deck.turbulence.vertical_ratio, args.max_risk)
+                          stats.wander_time_scale_s, deck.turbulence.vertical_ratio, args.max_risk,
+                          member_model=member_model)
+
+
+def member_model_from_args(args: argparse.Namespace, rotor, settings, roll) -> tuple[BladeStrikeSimulator, str]:
+    """The members' simulator and model used (``"full"``/``"reduced"``) for ``--member-model``.
+
+    As ``simulate --ensemble`` (:func:`blade_strike_ros.model.member_models.member_simulator`):
+    ``auto`` = the reduced member where it is validated (default model options, rotor whose 8
+    modes are stable at 10/3 ms), else full; ``reduced`` raises a :class:`ConfigError` naming
+    ``--member-model`` elsewhere.
+    """
+    from blade_strike_ros.model.member_models import member_simulator
+
+    return member_simulator(BladeStrikeSimulator(rotor, settings, roll), args.member_model)
 
 
 def _load_compare(path: str, criterion_m: float) -> Envelope:
@@ -182,7 +207,10 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError(f"--duration-s: must be > 0 s, got {args.duration_s}")
         profile = truncate_profile(profile, args.duration_s)
     sector_ship = ship if (ship is not None and ship.sectors and args.gust is None) else None
-    turbulence = turbulent_cells_from_args(args, ship)
+    members = None  # (simulator, model used) of the --ensemble cells' members
+    if args.ensemble is not None:
+        members = member_model_from_args(args, rotor, settings, roll)
+    turbulence = turbulent_cells_from_args(args, ship, "full" if members is None else members[1])
     if args.stop_when_unsafe and turbulence is not None:
         raise ConfigError("--stop-when-unsafe: steady cases only, not with --ensemble")
     setup = EnvelopeSetup(rotor, settings, profile, roll, criterion_m, ship=sector_ship, turbulence=turbulence,
@@ -201,7 +229,8 @@ def run(args: argparse.Namespace) -> int:
     if args.screen:
         band_m = check_band(DEFAULT_BAND_M if args.screen_band_mm is None else args.screen_band_mm / 1000.0)
         screen_id = screening_setup(setup, band_m if stop else None).setup_id()
-    ids = {"full": setup_id} if screen_id is None else {"full": setup_id, "reduced": screen_id}
+    own = "full" if turbulence is None else turbulence.member_model  # the model of this setup's rows
+    ids = {own: setup_id} if screen_id is None else {"full": setup_id, "reduced": screen_id}
     done: list[CaseResult] = []
     csv_path = Path(args.csv) if args.csv else None
     if csv_path is not None and args.resume and csv_path.exists():
@@ -269,6 +298,7 @@ def run(args: argparse.Namespace) -> int:
         "alpha_w_deg": math.degrees(gust.alpha_w_rad), "kappa_vert": gust.kappa_vert, "kappa_lat": gust.kappa_lat,
         "roll_amp_deg": args.roll_amp_deg, "hub_height_m": roll.hub_height_m, "setup_id": setup_id,
         "turbulence": None if turbulence is None else turbulence.describe(),
+        "member_model": None if members is None else describe_members(*members),
         "stop_when_unsafe": args.stop_when_unsafe,
         "screen": None if screened is None else {
             "band_m": screened.band_m, "reduced_setup_id": screen_id, "stop_below_criterion_minus_band": screened.stop,

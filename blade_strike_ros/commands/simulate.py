@@ -80,16 +80,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "profile start [s]; ship-frame air velocity [m/s] as on the wind topic; linear, held "
                         "after the end; the ship's airwake on top)")
     add_turbulence_args(p)
-    p.add_argument("--member-model", choices=MEMBER_MODEL_CHOICES, default="auto",
-                   help="discretisation of the --ensemble members: 'full' = the single run's; 'reduced' = 8 modes, "
-                        "10/3-ms step, 8 aero stations (16 with leishman-beddoes), validated against the full "
-                        "model within 1 cm (docs/validation.md, Reduced member model); 'auto' (default) = reduced "
-                        "where validated (default model options, quasi-steady-nonlinear or leishman-beddoes), "
-                        "else full")
+    add_member_model_arg(p)
     p.add_argument("--json", action="store_true", help="print JSON (default)")
     p.add_argument("--csv", metavar="CSV", help="write the time history")
     p.add_argument("--plot", metavar="PNG", help="plot tip deflection and hinge angle against time")
     p.set_defaults(func=run)
+
+
+def add_member_model_arg(p: argparse.ArgumentParser, members: str = "--ensemble members") -> None:
+    """``--member-model`` (shared with envelope): the discretisation of the ensemble members
+    (:func:`blade_strike_ros.model.member_models.member_settings`)."""
+    p.add_argument("--member-model", choices=MEMBER_MODEL_CHOICES, default="auto",
+                   help=f"discretisation of the {members}: 'full' = the single run's; 'reduced' = 8 modes, "
+                        "10/3-ms step, 8 aero stations (16 with leishman-beddoes), validated against the full "
+                        "model within 1 cm (docs/validation.md, Reduced member model); 'auto' (default) = reduced "
+                        "where validated (default model options, quasi-steady-nonlinear or leishman-beddoes), "
+                        "else full")
 
 
 def add_turbulence_args(p: argparse.ArgumentParser, ensemble_default: int | None = None) -> None:

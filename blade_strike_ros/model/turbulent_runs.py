@@ -22,7 +22,9 @@ the steady response in the mean wind for a disengagement. They run with the sing
 model, or (``member_model="reduced"``/``"auto"``, the default of ``simulate --ensemble``)
 with the reduced member of :mod:`blade_strike_ros.model.member_models` (8 modes, 10/3-ms
 step, 8 stations: within 1 cm of the full model on the validation's cases and members, about
-2.3x less CPU); the output's ``member_model`` says which.
+2.3x less CPU); the output's ``member_model`` says which. The cells of an ensemble envelope
+(``envelope --ensemble``, :class:`TurbulentCells`) run on the member model of
+:attr:`TurbulentCells.member_model` (the CLI's ``--member-model``, default ``auto`` as here).
 """
 
 from __future__ import annotations
@@ -157,6 +159,12 @@ class TurbulentCells:
     by their wind, not by their draws). A cell's clearance is
     :meth:`EnsembleRun.decision_clearance_m`, so it is safe when at most ``max_risk`` of its
     members go below the criterion and its mean-wind member does not.
+
+    ``member_model`` is the model every member of a cell runs on (the mean-wind member too):
+    ``"full"`` (the setup's settings) or ``"reduced"`` (the validated reduced member,
+    :func:`blade_strike_ros.model.member_models.member_settings`; docs/validation.md "Reduced
+    member model"). It is the model *used*: ``envelope --member-model auto`` resolves to one of
+    the two before the cells are built, so ``auto`` and ``reduced`` cells are the same cells.
     """
 
     members: int
@@ -167,10 +175,15 @@ class TurbulentCells:
     wander_time_scale_s: float = 20.0
     vertical_ratio: float = 1.0
     max_risk: float = 0.1
+    member_model: str = "full"
 
     def __post_init__(self) -> None:
         check_members(self.members)
         check_max_risk(self.max_risk)
+        if self.member_model not in ("full", "reduced"):
+            raise ConfigError(f"member_model: expected 'full' or 'reduced' (the model used; resolve 'auto' with "
+                              f"member_models.member_simulator first), got {self.member_model!r}",
+                              field="member_model")
         if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise ConfigError(f"--seed: expected an integer >= 0, got {self.seed!r}")
         TurbulenceStatistics.from_intensity((0.0, 1.0, 0.0), self.intensity, self.time_scale_s,
@@ -186,14 +199,18 @@ class TurbulentCells:
         return {"members": self.members, "seed": self.seed, "intensity": self.intensity,
                 "time_scale_s": self.time_scale_s, "wander_deg": math.degrees(self.wander_sigma_rad),
                 "wander_time_scale_s": self.wander_time_scale_s, "vertical_ratio": self.vertical_ratio,
-                "max_risk": self.max_risk}
+                "max_risk": self.max_risk, "member_model": self.member_model}
 
 
 def run_cell(simulator: BladeStrikeSimulator, profile: RotorSpeedProfile, wind: WindOverDeck,
              cells: TurbulentCells, criterion_m: float) -> tuple[float, float]:
-    """(decision clearance [m], decision tip deflection [m]) of one envelope cell (one thread)."""
+    """(decision clearance [m], decision tip deflection [m]) of one envelope cell (one thread).
+
+    ``simulator`` is already on the cells' member model (built with the settings of
+    :func:`blade_strike_ros.analysis.cases.case_settings`), so its members run as it is.
+    """
     run = run_ensemble(simulator, profile, cells.statistics(wind), cells.members, cells.seed, criterion_m,
-                       threads=1)
+                       threads=1, member_model="full")
     return run.decision_clearance_m(cells.max_risk), run.decision_tip_deflection_m(cells.max_risk)
 
 
