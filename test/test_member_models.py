@@ -108,3 +108,64 @@ def test_simulate_refuses_the_reduced_member_for_options_it_was_not_validated_fo
     args = ["simulate", "--wod-speed-kn", "20", "--ensemble", "3", "--modes", "10", "--member-model", "reduced"]
     assert cli_main(args) == 2
     assert "--member-model reduced: not validated for n_modes 10" in capsys.readouterr().err
+
+
+_CELL = ["--speeds-kn", "40", "--dirs-deg", "90", "--gust", "linear", "--ensemble", "3",
+         "--turbulence-intensity", "0.15", "--seed", "2", "--workers", "1"]
+
+
+def _envelope(capsys, *extra: str) -> dict:
+    assert cli_main(["envelope", *_CELL, *extra, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_envelope_ensemble_cells_run_the_member_model_of_simulate_ensemble(capsys):
+    """One ensemble cell (whole 25-s run-up, 3 members) per --member-model: ``auto`` (the default)
+    is the explicit ``reduced`` cell exactly, each cell is simulate --ensemble's decision clearance
+    on the same member model exactly, the reduced cell is within the validation's 1-cm bar of the
+    full one, and the setup ids keep the two models apart."""
+    auto, reduced, full = _envelope(capsys), _envelope(capsys, "--member-model", "reduced"), \
+        _envelope(capsys, "--member-model", "full")
+    assert auto["cases"] == reduced["cases"]
+    assert auto["inputs"]["setup_id"] == reduced["inputs"]["setup_id"] != full["inputs"]["setup_id"]
+    assert auto["inputs"]["member_model"]["name"] == "reduced" and auto["inputs"]["turbulence"]["member_model"] == "reduced"
+    assert (auto["inputs"]["member_model"]["n_modes"], auto["inputs"]["member_model"]["aero_stations"]) == (8, 8)
+    assert full["inputs"]["member_model"] == {"name": "full", "n_modes": 12, "dt_s": 0.002, "aero_stations": 16,
+                                              "validation": None}
+    (a,), (f,) = auto["cases"], full["cases"]
+    assert (a["model"], f["model"]) == ("reduced", "full")
+    common = ["--wod-speed-kn", "40", "--wod-dir-deg", "90", "--gust", "linear", "--ensemble", "3",
+              "--turbulence-intensity", "0.15", "--seed", "2", "--json"]
+    for cell, choice in ((a, "auto"), (f, "full")):
+        assert cli_main(["simulate", *common, "--member-model", choice]) == 0
+        sim = json.loads(capsys.readouterr().out)["ensemble"]
+        assert cell["min_clearance_m"] == sim["decision_clearance_m"] and cell["safe"] == sim["safe"]
+    assert abs(a["min_clearance_m"] - f["min_clearance_m"]) <= mm.THRESHOLDS.member_clearance_m
+    assert abs(a["max_downward_tip_deflection_m"] - f["max_downward_tip_deflection_m"]) <= mm.THRESHOLDS.member_clearance_m
+
+
+def test_envelope_ensemble_resume_keeps_the_member_models_apart(tmp_path, capsys):
+    short = ["--duration-s", "2"]
+    path = tmp_path / "cells.csv"
+    first = _envelope(capsys, *short, "--csv", str(path))  # auto = reduced
+    rows = path.read_text().splitlines()
+    assert rows[0].endswith(",model") and rows[1].endswith(",reduced")
+    again = _envelope(capsys, *short, "--csv", str(path), "--resume", "--member-model", "reduced")
+    assert again["run"]["cases_resumed"] == 1 and again["cases"] == first["cases"]
+    assert cli_main(["envelope", *_CELL, *short, "--csv", str(path), "--resume", "--member-model", "full"]) == 2
+    err = capsys.readouterr().err
+    assert "--resume" in err and "written for another setup" in err and "--member-model" in err
+
+
+def test_envelope_refuses_the_reduced_member_where_it_is_not_validated(capsys):
+    assert cli_main(["envelope", *_CELL, "--modes", "10", "--member-model", "reduced", "--duration-s", "1"]) == 2
+    assert "--member-model reduced: not validated for n_modes 10" in capsys.readouterr().err
+    assert cli_main(["envelope", *_CELL, "--aero-stations", "12", "--member-model", "reduced", "--duration-s", "1"]) == 2
+    assert "--member-model reduced: not validated for aero_stations 12" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli_main(["envelope", *_CELL, "--member-model", "half"])
+    assert "invalid choice: 'half'" in capsys.readouterr().err
+    from blade_strike_ros.model.turbulent_runs import TurbulentCells
+
+    with pytest.raises(ConfigError, match="member_model: expected 'full' or 'reduced'.*got 'auto'"):
+        TurbulentCells(3, 1, 0.15, member_model="auto")

@@ -262,7 +262,8 @@ def case_settings(setup: EnvelopeSetup, direction_rad: float) -> SimulationSetti
     (:attr:`EnvelopeSetup.ship`) and, for ensemble cells on the reduced member
     (``setup.turbulence.member_model == "reduced"``), the reduced member's discretisation
     (:func:`~blade_strike_ros.model.member_models.member_settings`; a :class:`ConfigError` where it
-    is not validated)."""
+    is not validated).
+    """
     settings = setup.settings
     if setup.ship is not None:
         settings = dataclasses.replace(settings, gust=setup.ship.gust_for(direction_rad))

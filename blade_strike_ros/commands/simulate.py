@@ -89,7 +89,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def add_member_model_arg(p: argparse.ArgumentParser, members: str = "--ensemble members") -> None:
     """``--member-model`` (shared with envelope): the discretisation of the ensemble members
-    (:func:`blade_strike_ros.model.member_models.member_settings`)."""
+    (:func:`blade_strike_ros.model.member_models.member_settings`).
+    """
     p.add_argument("--member-model", choices=MEMBER_MODEL_CHOICES, default="auto",
                    help=f"discretisation of the {members}: 'full' = the single run's; 'reduced' = 8 modes, "
                         "10/3-ms step, 8 aero stations (16 with leishman-beddoes), validated against the full "
