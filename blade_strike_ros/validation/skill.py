@@ -1110,7 +1110,7 @@ RISK_LEVELS = (0.1, 0.125, 0.15, 0.2)
 
 
 #: Risk levels of the trade-off study downward (session 11; ``max_risk`` = ``decision_quantile``,
-#: re-decided from the stored members; the shipped level first).
+#: re-decided from the stored members; first the level shipped until session 11).
 RISK_LEVELS_DOWN = (0.1, 0.07, 0.05, 0.04, 0.03)
 #: The risk level (``max_risk`` = ``decision_quantile``) at which sessions 6-11 judged their studies
 #: (shipped until session 11): the report's sections on those studies re-decide at it, so that
@@ -1133,7 +1133,7 @@ def risk_trade_off(rows: list[dict[str, Any]], cfg: Any,
     list of dict
         Per level: ``level``, ``missed`` and ``false`` alarms (:func:`_score`), ``go_of_safe`` of
         ``truly_safe`` (availability), ``band_go`` of ``band`` (GO or CAUTION in the goal band,
-        :func:`goal_band_row`), ``brier`` (of the ensemble P, which the level does not change) and
+        :func:`goal_band_row`), ``brier`` (of the ensemble P, which the level does not change),
         ``missed_cases`` (name, advice, P, truth) and ``expected_missed``: the advisor's own P summed over
         the cases it advises GO or CAUTION, the missed alarms it expects per run if P is calibrated.
     """
@@ -1144,7 +1144,7 @@ def risk_trade_off(rows: list[dict[str, Any]], cfg: Any,
         dec = _with_rule(rows, cfg.with_values({"max_risk": level, "decision_quantile": level}))
         sc = _score(dec, "advice")
         band = [r for r in dec if goal_band_row(r)]
-        missed = [(r["case"], r["advice"], r["probability_below"], r["truth_min_clearance_m"])
+        missed = [(r["case"], r["advice"], _probability(r, "ensemble"), r["truth_min_clearance_m"])
                   for r in dec if r["case"] in sc["missed_cases"]]
         out.append({"level": level, "missed": sc["missed"], "false": sc["false"],
                     "go_of_safe": sc["go_of_safe"], "truly_safe": sc["truly_safe"],
@@ -1172,8 +1172,8 @@ def _risk_trade_off_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
     draws = _stored_draws(rows)
     out = ["## Risk level downward: missed alarms against availability (session 11)", "",
            "The same cases re-decided from the stored members (`risk_trade_off`, no new model runs) with "
-           "`max_risk` = `decision_quantile` lowered from the shipped level, on every stored member draw of "
-           "the shipped advisor (`--ensemble-seed S`: other members, the same cases and truths):", "",
+           f"`max_risk` = `decision_quantile` lowered from {RISK_LEVELS_DOWN[0]:g} (shipped until session 11), on "
+           "every stored member draw of the shipped advisor (`--ensemble-seed S`: other members, the same cases and truths):", "",
            "| draw (`ensemble_seed`) | cache | risk level | missed alarms | false alarms | GO/CAUTION in the "
            "goal band | availability (safe advised GO) | Brier | expected missed alarms (sum of P advised GO/CAUTION) "
            "| missed cases (advice, P, truth) |",
