@@ -1209,10 +1209,17 @@ def _risk_trade_off_lines(rows: list[dict[str, Any]], cfg: Any) -> list[str]:
             "count is well below 1, and even then a run without any miss is likely, not certain (about exp(-expected)).",
             ""]
     if clean and cfg.max_risk == max(clean):
+        b0 = {t["level"]: t for t in table[draws[0][0]]}
         out += [f"Shipped since session 11: {cfg.max_risk:g}, the highest level with 0 missed alarms on every stored "
                 f"draw (the rule was set before the second draw was run: a default change only for a level with 0 "
-                f"missed alarms on both). It costs availability on every draw (the table); the goal band's 90 % is "
-                f"further away, and the miss-free record of a draw is a sample, not a bound. The sections on the "
+                f"missed alarms on both). The draws share the same {len(rows)} cases and truths (only the members "
+                f"differ): they test the members' sampling, not independent weather. `max_risk` is a policy "
+                f"parameter (the risk an operator accepts), not a model fix: the level trades availability for "
+                f"misses, GO/CAUTION in the goal band {100 * b0[top]['band_go'] / max(b0[top]['band'], 1):.0f} -> "
+                f"{100 * b0[cfg.max_risk]['band_go'] / max(b0[cfg.max_risk]['band'], 1):.0f} % on draw {draws[0][0]} "
+                f"(goal 90 %), expected missed alarms {b0[top]['expected_missed']:.1f} -> "
+                f"{b0[cfg.max_risk]['expected_missed']:.1f} a run; a miss-free draw is a sample, not a bound. "
+                f"The sections on the "
                 f"earlier studies (the session-9 diagnosis, the history study, 'What made the members optimistic', "
                 f"the ensemble size) re-decide at {STUDY_RISK_LEVEL:g}, the level they were judged at, so that "
                 f"their text stays true.", ""]
